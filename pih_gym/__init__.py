@@ -1,0 +1,1 @@
+"""pih_gym: peg-in-hole with a non-diagonal (triangular) admittance stiffness."""

@@ -1,0 +1,275 @@
+"""Typed, frozen configuration of the plant, the controller and the admittance model.
+
+Every default is the paper's value where the paper gives one (Tables I and III of "Design of
+non-diagonal stiffness matrix for assembly task"), otherwise a documented estimate. Configs
+validate at construction and raise :class:`ValueError` naming the field and the bad value;
+they never rewrite a field. Make variants with :func:`dataclasses.replace`.
+
+Units are SI and appear in field names (``_m``, ``_s``, ``_rad``, ``_nm``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+Vector6 = tuple[float, float, float, float, float, float]
+
+#: Paper Table I: maximum joint torque [N·m].
+PAPER_TORQUE_LIMITS_NM: Vector6 = (68.5, 73.0, 27.5, 12.9, 11.0, 7.4)
+#: Paper Table I: maximum joint velocity [rad/s].
+PAPER_VELOCITY_LIMITS_RAD_S: Vector6 = (1.70, 1.59, 2.12, 2.26, 2.65, 4.56)
+#: Paper Table I: link length from the previous joint [m].
+PAPER_LINK_LENGTHS_M: Vector6 = (0.200, 0.130, 0.345, 0.100, 0.240, 0.080)
+
+
+def _finite(name: str, value: float) -> None:
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+
+
+def _positive(name: str, value: float) -> None:
+    _finite(name, value)
+    if value <= 0.0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+
+
+def _non_negative(name: str, value: float) -> None:
+    _finite(name, value)
+    if value < 0.0:
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
+
+
+def _vector(name: str, value: tuple[float, ...], size: int) -> None:
+    if len(value) != size:
+        raise ValueError(f"{name} must have {size} entries, got {len(value)}: {value!r}")
+    for i, v in enumerate(value):
+        _finite(f"{name}[{i}]", v)
+
+
+def _positive_vector(name: str, value: tuple[float, ...], size: int = 6) -> None:
+    _vector(name, value, size)
+    for i, v in enumerate(value):
+        _positive(f"{name}[{i}]", v)
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """The physical scene: peg, plate with hole, friction and physics settings.
+
+    The hole frame has its origin on the plate's top surface at the hole axis, z up. The
+    *nominal* hole position is where the controller believes the hole is; the true hole is
+    displaced from it by ``hole_offset_m`` (the paper's position error Δ(x, y)) and tilted by
+    ``hole_tilt_rad``.
+    """
+
+    peg_diameter_m: float = 0.020
+    """Peg diameter [m]; paper: 20 mm (and 30 mm)."""
+    clearance_m: float = 40e-6
+    """Diametral clearance, hole diameter minus peg diameter [m]; paper: 40 µm (420 µm)."""
+    peg_length_m: float = 0.060
+    """Length of the peg below the holder [m] (estimate)."""
+    hole_depth_m: float = 0.030
+    """Depth of the blind hole, = plate thickness [m] (estimate)."""
+    chamfer_m: float = 0.0
+    """Width of a 45° chamfer at the hole's rim [m]; 0: sharp edge (paper)."""
+    nominal_hole_position_m: tuple[float, float, float] = (0.45, 0.0, 0.10)
+    """World position of the nominal hole's centre on the plate surface [m]."""
+    hole_offset_m: tuple[float, float] = (0.0, 0.0)
+    """True minus nominal hole position in world x, y [m] (the position error)."""
+    hole_tilt_rad: tuple[float, float] = (0.0, 0.0)
+    """Tilt of the plate about world x and y [rad]."""
+    with_hole: bool = True
+    """False: a flat plate with no hole (the paper's induction simulation)."""
+    friction: float = 0.4
+    """Coulomb friction coefficient μ between peg and plate (paper's simulation: 0.4)."""
+    timestep_s: float = 5e-4
+    """Physics timestep [s]; must divide the control period (DESIGN.md: 5e-4 is the cheapest
+    step that keeps tight-clearance wedging right)."""
+    pad_count: int = 36
+    """Number of sphere pads that carry the peg's bottom face (DESIGN.md contact study)."""
+    pad_radius_m: float = 1e-3
+    """Radius of each pad [m]; the pad ring sits at peg radius minus pad radius."""
+    hole_segments: int = 16
+    """Number of boxes whose inner faces are tangent to the hole radius."""
+    ccd_tolerance: float = 1e-10
+    """MuJoCo convex-collision tolerance; must be <= 1e-8 (DESIGN.md)."""
+    plate_half_size_m: float = 0.10
+    """Half-size of the square plate [m]."""
+
+    def __post_init__(self) -> None:
+        _positive("peg_diameter_m", self.peg_diameter_m)
+        _non_negative("clearance_m", self.clearance_m)
+        _positive("peg_length_m", self.peg_length_m)
+        _positive("hole_depth_m", self.hole_depth_m)
+        _non_negative("chamfer_m", self.chamfer_m)
+        _vector("nominal_hole_position_m", self.nominal_hole_position_m, 3)
+        _vector("hole_offset_m", self.hole_offset_m, 2)
+        _vector("hole_tilt_rad", self.hole_tilt_rad, 2)
+        _non_negative("friction", self.friction)
+        _positive("timestep_s", self.timestep_s)
+        _positive("pad_radius_m", self.pad_radius_m)
+        _positive("plate_half_size_m", self.plate_half_size_m)
+        _positive("ccd_tolerance", self.ccd_tolerance)
+        if self.ccd_tolerance > 1e-8:
+            raise ValueError(
+                "ccd_tolerance must be <= 1e-8 (contact normals flip above), "
+                f"got {self.ccd_tolerance}"
+            )
+        if not isinstance(self.pad_count, int) or self.pad_count < 3:
+            raise ValueError(f"pad_count must be an integer >= 3, got {self.pad_count!r}")
+        if not isinstance(self.hole_segments, int) or self.hole_segments < 8:
+            raise ValueError(f"hole_segments must be an integer >= 8, got {self.hole_segments!r}")
+        if 2.0 * self.pad_radius_m >= self.peg_radius_m:
+            raise ValueError(
+                f"pad_radius_m={self.pad_radius_m} is too large for peg radius {self.peg_radius_m}"
+            )
+        if self.chamfer_m >= self.hole_depth_m:
+            raise ValueError(
+                f"chamfer_m={self.chamfer_m} must be smaller than hole_depth_m={self.hole_depth_m}"
+            )
+        outer = self.hole_radius_m + self.chamfer_m + 0.002
+        if self.plate_half_size_m < 2.0 * outer + max(abs(v) for v in self.hole_offset_m):
+            raise ValueError(
+                f"plate_half_size_m={self.plate_half_size_m} is too small for the hole"
+            )
+        if max(abs(v) for v in self.hole_tilt_rad) > 0.2:
+            raise ValueError(f"hole_tilt_rad={self.hole_tilt_rad} exceeds 0.2 rad")
+
+    @property
+    def peg_radius_m(self) -> float:
+        """Peg radius r [m]."""
+        return 0.5 * self.peg_diameter_m
+
+    @property
+    def hole_radius_m(self) -> float:
+        """Hole radius R = r + c/2 [m]."""
+        return 0.5 * (self.peg_diameter_m + self.clearance_m)
+
+    @property
+    def true_hole_position_m(self) -> tuple[float, float, float]:
+        """World position of the true hole centre on the plate surface [m]."""
+        x, y, z = self.nominal_hole_position_m
+        return (x + self.hole_offset_m[0], y + self.hole_offset_m[1], z)
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """Wrist force/torque sensor imperfections (both off by default)."""
+
+    force_noise_std_n: float = 0.0
+    """Standard deviation of white noise on each force channel [N]."""
+    torque_noise_std_nm: float = 0.0
+    """Standard deviation of white noise on each torque channel [N·m]."""
+    force_bias_n: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Constant bias on the force channels, sensor frame [N]."""
+    torque_bias_nm: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Constant bias on the torque channels, sensor frame [N·m]."""
+
+    def __post_init__(self) -> None:
+        _non_negative("force_noise_std_n", self.force_noise_std_n)
+        _non_negative("torque_noise_std_nm", self.torque_noise_std_nm)
+        _vector("force_bias_n", self.force_bias_n, 3)
+        _vector("torque_bias_nm", self.torque_bias_nm, 3)
+
+
+@dataclass(frozen=True)
+class AdmittanceConfig:
+    """Admittance model of eq. (admmitance_formula), ``F = M ΔẌ + D ΔẊ + K ΔX``.
+
+    M and D are diagonal (paper Table III); K is set at run time.
+    """
+
+    mass: Vector6 = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+    """Diagonal of M: kg for x, y, z; kg·m² for rx, ry, rz (paper Table III)."""
+    damping: Vector6 = (50.0, 50.0, 50.0, 5.0, 5.0, 5.0)
+    """Diagonal of D: N·s/m for x, y, z; N·m·s/rad for rx, ry, rz (paper Table III)."""
+
+    def __post_init__(self) -> None:
+        _positive_vector("mass", self.mass)
+        _vector("damping", self.damping, 6)
+        for i, v in enumerate(self.damping):
+            _non_negative(f"damping[{i}]", v)
+
+
+JointControlMode = Literal["dob", "computed_torque"]
+
+
+@dataclass(frozen=True)
+class JointControlConfig:
+    """Acceleration-based joint control with a disturbance observer (paper Table III).
+
+    ``θ̈_ref = θ̈_cmd + Kp (θ_cmd − θ) + Kd (θ̇_cmd − θ̇)``; in ``"dob"`` mode
+    ``τ = I θ̈_ref + g(θ) + τ̂_dis`` with the nominal diagonal inertia I, in
+    ``"computed_torque"`` mode ``τ = M(θ) θ̈_ref + h(θ, θ̇) + τ̂_dis`` from Pinocchio. The
+    disturbance ``τ̂_dis`` is the first-order low-pass (cutoff ``g``) of what the model does not
+    explain. Torques saturate at Table I.
+    """
+
+    kp: Vector6 = (600.0,) * 6
+    """Proportional gain [1/s²] (paper Table III)."""
+    kd: Vector6 = (50.0,) * 6
+    """Derivative gain [1/s] (paper Table III)."""
+    nominal_inertia: Vector6 = (2.0, 1.0, 0.8, 0.25, 0.15, 0.05)
+    """Nominal joint inertia I [kg·m²] (paper Table III)."""
+    filter_cutoff_hz: float = 1.5
+    """Cutoff g of the disturbance observer's first-order filter. The paper's Table III gives
+    "1.5" for the derivative filter in Hz; ``pih_gym`` reads it as 1.5 Hz applied to the
+    observer (see docs/controller.md for the readings measured)."""
+    mode: JointControlMode = "dob"
+    """``"dob"`` (paper) or ``"computed_torque"`` (Pinocchio inverse dynamics)."""
+    acceleration_feedforward: bool = False
+    """Add the commanded joint acceleration θ̈_cmd to θ̈_ref. Off by default: the command's
+    acceleration is the admittance's ``M⁻¹ F``, and feeding it forward closes a fast loop
+    through the tool's inertia in the wrist reading that chatters in contact (measured)."""
+
+    torque_limits_nm: Vector6 = PAPER_TORQUE_LIMITS_NM
+    """Saturation of the joint torques [N·m] (paper Table I)."""
+    velocity_limits_rad_s: Vector6 = PAPER_VELOCITY_LIMITS_RAD_S
+    """Limit on the commanded joint velocity [rad/s] (paper Table I)."""
+
+    def __post_init__(self) -> None:
+        _positive_vector("kp", self.kp)
+        _positive_vector("kd", self.kd)
+        _positive_vector("nominal_inertia", self.nominal_inertia)
+        _positive("filter_cutoff_hz", self.filter_cutoff_hz)
+        if self.mode not in ("dob", "computed_torque"):
+            raise ValueError(f"mode must be 'dob' or 'computed_torque', got {self.mode!r}")
+        _positive_vector("torque_limits_nm", self.torque_limits_nm)
+        _positive_vector("velocity_limits_rad_s", self.velocity_limits_rad_s)
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """The 1 kHz admittance controller (paper Fig. blockdiagram)."""
+
+    sampling_time_s: float = 0.001
+    """Control period Ts [s] (paper Table III)."""
+    admittance: AdmittanceConfig = field(default_factory=AdmittanceConfig)
+    joint: JointControlConfig = field(default_factory=JointControlConfig)
+    tare_ticks: int = 100
+    """Ticks averaged to tare the wrist sensor (tool weight) before the motion starts."""
+    ik_iterations: int = 1
+    """Newton steps of inverse kinematics per tick, warm-started from the last command."""
+
+    def __post_init__(self) -> None:
+        _positive("sampling_time_s", self.sampling_time_s)
+        if not isinstance(self.tare_ticks, int) or self.tare_ticks < 1:
+            raise ValueError(f"tare_ticks must be an integer >= 1, got {self.tare_ticks!r}")
+        if not isinstance(self.ik_iterations, int) or self.ik_iterations < 1:
+            raise ValueError(f"ik_iterations must be an integer >= 1, got {self.ik_iterations!r}")
+
+
+def substeps_per_tick(timestep_s: float, sampling_time_s: float) -> int:
+    """Number of physics steps per control tick; refuses a timestep that does not divide Ts."""
+    _positive("timestep_s", timestep_s)
+    _positive("sampling_time_s", sampling_time_s)
+    ratio = sampling_time_s / timestep_s
+    n = round(ratio)
+    if n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):
+        raise ValueError(
+            f"timestep_s={timestep_s} does not divide the control period "
+            f"sampling_time_s={sampling_time_s}"
+        )
+    return n

@@ -1,0 +1,231 @@
+"""The simulated plant: the MuJoCo arm, wrist F/T sensor, peg and plate.
+
+The plant is the only place (with :mod:`pih_gym.sim.scene`) that knows MuJoCo. What a real robot
+controller would get from it — joint positions, joint velocities and the raw wrist
+force/torque reading — is its public *robot interface*. Everything else (tip and hole poses,
+contact forces, external pushes) is *privileged* ground truth, for tests, rewards and plots;
+the controller never reads it.
+
+Wrist sensor convention: :meth:`Plant.wrist_reading` returns ``[f, τ]`` in the sensor frame
+(the ``ft_sensor`` site at the flange face, z along the peg), the wrench **the tool exerts on
+the sensor**, i.e. what a strain-gauge sensor between flange and tool measures. When the
+environment pushes the peg with a wrench ``w``, the reading changes by ``+w`` (moved to the
+sensor point): MuJoCo's ``force``/``torque`` sensors give the wrench of the parent (flange) on
+the child (tool), whose change is ``−w``, and the plant flips that sign.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from pih_gym.config import SceneConfig, SensorConfig, substeps_per_tick
+from pih_gym.sim.scene import (
+    HOLE_SITE,
+    PLATE_BODY,
+    SENSOR_SITE,
+    TIP_SITE,
+    TOOL_BODY,
+    build_robot_spec,
+    build_scene_spec,
+)
+
+#: Joint speed [rad/s] above which the simulation is declared diverged.
+DIVERGED_JOINT_SPEED_RAD_S = 100.0
+
+
+@dataclass(frozen=True)
+class ContactSummary:
+    """Peg–plate contact at this instant (privileged)."""
+
+    count: int
+    max_penetration_m: float
+    wrench_on_peg_at_tip: np.ndarray  # (6,) world axes, about the tip [N, N·m]
+
+
+class Plant:
+    """MuJoCo simulation stepped one control period at a time.
+
+    Args:
+        scene: the scene configuration.
+        sensor: wrist sensor noise and bias.
+        sampling_time_s: control period; the physics does ``sampling_time_s / timestep_s``
+            sub-steps per :meth:`step` (refused if that is not an integer).
+        seed: seed of the sensor-noise generator.
+    """
+
+    def __init__(
+        self,
+        scene: SceneConfig | None = None,
+        sensor: SensorConfig | None = None,
+        sampling_time_s: float = 0.001,
+        seed: int | None = None,
+    ) -> None:
+        self.scene = scene or SceneConfig()
+        self.sensor = sensor or SensorConfig()
+        self.substeps = substeps_per_tick(self.scene.timestep_s, sampling_time_s)
+        self.sampling_time_s = sampling_time_s
+        # Compiled from the XML text, as the controller's Pinocchio model is: both then read
+        # the same (printed) numbers.
+        self.model = mujoco.MjModel.from_xml_string(build_scene_spec(self.scene).to_xml())
+        self.data = mujoco.MjData(self.model)
+        self._rng = np.random.default_rng(seed)
+        self._tool = self.model.body(TOOL_BODY).id
+        self._plate = self.model.body(PLATE_BODY).id
+        self._tip = self.model.site(TIP_SITE).id
+        self._sensor_site = self.model.site(SENSOR_SITE).id
+        self._hole = self.model.site(HOLE_SITE).id
+        self._force_adr = self.model.sensor("ft_force").adr[0]
+        self._torque_adr = self.model.sensor("ft_torque").adr[0]
+        self._torque_limits = self.model.actuator_ctrlrange[:, 1].copy()
+        self._peg_geoms = {
+            g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] == self._tool
+        }
+        self._bias = np.concatenate([self.sensor.force_bias_n, self.sensor.torque_bias_nm])
+        self._noise_std = np.repeat(
+            [self.sensor.force_noise_std_n, self.sensor.torque_noise_std_nm], 3
+        )
+        self.diverged = False
+        self.reset()
+
+    @staticmethod
+    def robot_description(scene: SceneConfig | None = None) -> str:
+        """MJCF text of the robot alone (arm, sensor, tool, peg): the controller's model source."""
+        return build_robot_spec(scene or SceneConfig()).to_xml()
+
+    # ------------------------------------------------------------------ lifecycle
+    def reset(self, qpos: np.ndarray | None = None, seed: int | None = None) -> None:
+        """Reset to the ``home`` keyframe (or ``qpos``) at rest."""
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
+        if qpos is not None:
+            q = np.asarray(qpos, dtype=float)
+            if q.shape != (6,) or not np.all(np.isfinite(q)):
+                raise ValueError(f"qpos must be 6 finite joint angles, got {qpos!r}")
+            self.data.qpos[:] = q
+        mujoco.mj_forward(self.model, self.data)
+        self.diverged = False
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since reset [s]."""
+        return float(self.data.time)
+
+    def step(self, joint_torques: np.ndarray) -> bool:
+        """Apply joint torques [N·m] for one control period; returns False if physics diverged.
+
+        Torques are saturated at the motors' limits (paper Table I). After a divergence (NaN,
+        a MuJoCo instability warning, or joint speeds above 100 rad/s) the state is reset to
+        the last finite state and :attr:`diverged` stays True until :meth:`reset`.
+        """
+        tau = np.asarray(joint_torques, dtype=float)
+        if tau.shape != (6,) or not np.all(np.isfinite(tau)):
+            raise ValueError(f"joint_torques must be 6 finite values, got {joint_torques!r}")
+        if self.diverged:
+            return False
+        self.data.ctrl[:] = np.clip(tau, -self._torque_limits, self._torque_limits)
+        warnings_before = int(self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number)
+        qpos, qvel = self.data.qpos.copy(), self.data.qvel.copy()
+        for _ in range(self.substeps):
+            mujoco.mj_step(self.model, self.data)
+        bad = (
+            int(self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number) > warnings_before
+            or not np.all(np.isfinite(self.data.qpos))
+            or not np.all(np.isfinite(self.data.qvel))
+            or float(np.max(np.abs(self.data.qvel))) > DIVERGED_JOINT_SPEED_RAD_S
+        )
+        if bad:
+            self.diverged = True
+            self.data.qpos[:], self.data.qvel[:] = qpos, qvel
+            self.data.qacc[:] = 0.0
+            mujoco.mj_forward(self.model, self.data)
+            return False
+        return True
+
+    # ------------------------------------------------------------------ robot interface
+    def joint_positions(self) -> np.ndarray:
+        """Joint angles θ [rad] (encoders), shape (6,)."""
+        return self.data.qpos.copy()
+
+    def joint_velocities(self) -> np.ndarray:
+        """Joint velocities θ̇ [rad/s], shape (6,)."""
+        return self.data.qvel.copy()
+
+    def wrist_reading(self) -> np.ndarray:
+        """Raw wrist F/T reading ``[f (N), τ (N·m)]`` in the sensor frame, with bias and noise.
+
+        The wrench the tool exerts on the sensor (see the module docstring); includes the tool's
+        weight, so a controller must tare it.
+        """
+        raw = np.empty(6)
+        raw[:3] = -self.data.sensordata[self._force_adr : self._force_adr + 3]
+        raw[3:] = -self.data.sensordata[self._torque_adr : self._torque_adr + 3]
+        if np.any(self._noise_std > 0.0):
+            raw += self._rng.normal(0.0, 1.0, 6) * self._noise_std
+        return raw + self._bias
+
+    # ------------------------------------------------------------------ privileged
+    def tip_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """True peg-tip position [m] and rotation matrix (tool axes) in the world frame."""
+        return (
+            self.data.site_xpos[self._tip].copy(),
+            self.data.site_xmat[self._tip].reshape(3, 3).copy(),
+        )
+
+    def sensor_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """True sensor-site position [m] and rotation matrix in the world frame."""
+        return (
+            self.data.site_xpos[self._sensor_site].copy(),
+            self.data.site_xmat[self._sensor_site].reshape(3, 3).copy(),
+        )
+
+    def hole_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """True hole frame (origin on the plate surface at the hole axis) in the world frame."""
+        return (
+            self.data.site_xpos[self._hole].copy(),
+            self.data.site_xmat[self._hole].reshape(3, 3).copy(),
+        )
+
+    def tip_velocity(self) -> np.ndarray:
+        """True tip twist ``[v (m/s), ω (rad/s)]`` in world axes."""
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(
+            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._tip, vel, 0
+        )
+        return np.concatenate([vel[3:], vel[:3]])
+
+    def apply_tip_wrench(self, wrench_world: np.ndarray) -> None:
+        """Push the tool with ``[f, τ]`` (world axes) acting at the tip, until changed."""
+        w = np.asarray(wrench_world, dtype=float)
+        if w.shape != (6,) or not np.all(np.isfinite(w)):
+            raise ValueError(f"wrench_world must be 6 finite values, got {wrench_world!r}")
+        lever = self.data.site_xpos[self._tip] - self.data.xipos[self._tool]
+        self.data.xfrc_applied[self._tool, :3] = w[:3]
+        self.data.xfrc_applied[self._tool, 3:] = w[3:] + np.cross(lever, w[:3])
+
+    def contact_summary(self) -> ContactSummary:
+        """Peg–plate contacts: count, deepest penetration, and their total wrench on the peg
+        about the tip (world axes)."""
+        tip = self.data.site_xpos[self._tip]
+        wrench = np.zeros(6)
+        frame_force = np.zeros(6)
+        depth = 0.0
+        count = 0
+        for i in range(self.data.ncon):
+            con = self.data.contact[i]
+            g1, g2 = int(con.geom[0]), int(con.geom[1])
+            if g1 not in self._peg_geoms and g2 not in self._peg_geoms:
+                continue
+            count += 1
+            depth = max(depth, -float(con.dist))
+            mujoco.mj_contactForce(self.model, self.data, i, frame_force)
+            frame = con.frame.reshape(3, 3)  # rows: normal, tangent1, tangent2
+            force = frame.T @ frame_force[:3]  # world force on geom2 from geom1
+            if g2 not in self._peg_geoms:  # the peg is geom1: it receives the opposite
+                force = -force
+            wrench[:3] += force
+            wrench[3:] += np.cross(con.pos - tip, force)
+        return ContactSummary(count=count, max_penetration_m=depth, wrench_on_peg_at_tip=wrench)

@@ -1,0 +1,276 @@
+"""Build the MuJoCo scene (arm + wrist sensor + peg + plate with hole) from a :class:`SceneConfig`.
+
+The arm comes from ``assets/arm.xml``; this module adds what depends on the task:
+
+* the **peg** on the tool body: a cylinder for the side walls, shortened by 0.1 mm at the bottom,
+  and ``pad_count`` sphere pads on a ring at radius ``r − ρ`` whose lowest points lie exactly on
+  the bottom face, so the face load is carried by the pads (DESIGN.md: the plain cylinder–box
+  contact gives a spurious flat-face moment and 63–83 % of the edge moment; the pads give
+  0.93–1.07). The ``tip`` site is the centre of the bottom face;
+* the **plate**: a body at the true hole pose whose frame has its origin on the top surface at the
+  hole axis, z up. The hole is ``hole_segments`` boxes whose inner faces are tangent to the hole
+  radius R (a polygon circumscribing the circle), inside a square frame of four boxes, over a
+  bottom slab (a blind hole of depth ``hole_depth_m``). An optional 45° chamfer adds a ring of
+  sloped boxes. With ``with_hole=False`` the plate is a single flat box.
+
+Contact settings follow DESIGN.md: ``ccd_tolerance`` ≤ 1e-8, ``solref = (2·dt, 1)``,
+``solimp = (0.95, 0.99, 0.0005, 0.5, 2)``, ``margin = gap = 0``, elliptic friction cones.
+Only the peg can touch the plate: arm geoms have ``contype = conaffinity = 0``.
+
+This module and :mod:`pih_gym.sim.plant` are the only code that imports MuJoCo.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from pih_gym.assets import asset_path
+from pih_gym.config import SceneConfig
+
+#: Collision bits: the peg's wall cylinder and its face pads collide with the plate only.
+PEG_WALL_BIT = 1
+PEG_PAD_BIT = 2
+#: Length by which the wall cylinder stops short of the bottom face [m].
+CYLINDER_SHORTENING_M = 1e-4
+#: z of the holder's end (where the peg starts) in the tool frame [m].
+HOLDER_END_Z_M = 0.060
+#: Density of the peg (aluminium) [kg/m³].
+PEG_DENSITY_KG_M3 = 2700.0
+
+TOOL_BODY = "tool"
+TIP_SITE = "tip"
+SENSOR_SITE = "ft_sensor"
+HOLE_SITE = "hole"
+PLATE_BODY = "plate"
+CAMERA = "closeup"
+
+
+def contact_solref(timestep_s: float) -> list[float]:
+    """Stiff, critically damped contact: time constant two physics steps (DESIGN.md)."""
+    return [2.0 * timestep_s, 1.0]
+
+
+CONTACT_SOLIMP = [0.95, 0.99, 0.0005, 0.5, 2.0]
+
+
+def tip_offset_in_tool_m(scene: SceneConfig) -> float:
+    """Distance from the sensor site (tool origin) to the peg tip along the tool z axis [m]."""
+    return HOLDER_END_Z_M + scene.peg_length_m
+
+
+def _set_contact(geom: mujoco.MjsGeom, scene: SceneConfig) -> None:
+    geom.friction = [scene.friction, 0.005, 0.0001]
+    geom.solref = contact_solref(scene.timestep_s)
+    geom.solimp = CONTACT_SOLIMP
+    geom.margin = 0.0
+    geom.gap = 0.0
+    geom.condim = 3
+
+
+def _add_peg(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
+    tool = spec.body(TOOL_BODY)
+    r = scene.peg_radius_m
+    length = scene.peg_length_m
+    tip_z = tip_offset_in_tool_m(scene)
+
+    # The tool's explicit inertial (sensor + holder) gains the peg's mass.
+    peg_mass = PEG_DENSITY_KG_M3 * math.pi * r * r * length
+    peg_com = HOLDER_END_Z_M + 0.5 * length
+    m0, c0 = tool.mass, float(tool.ipos[2])
+    mass = m0 + peg_mass
+    com = (m0 * c0 + peg_mass * peg_com) / mass
+    i_peg_xx = peg_mass * (3 * r * r + length * length) / 12.0
+    i_peg_zz = 0.5 * peg_mass * r * r
+    ixx = (
+        tool.inertia[0] + m0 * (c0 - com) ** 2 + i_peg_xx + peg_mass * (peg_com - com) ** 2
+    )
+    tool.mass = mass
+    tool.ipos = [0.0, 0.0, com]
+    tool.inertia = [ixx, ixx, tool.inertia[2] + i_peg_zz]
+
+    wall = tool.add_geom(
+        name="peg_wall",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[r, 0.5 * (length - CYLINDER_SHORTENING_M), 0.0],
+        pos=[0.0, 0.0, HOLDER_END_Z_M + 0.5 * (length - CYLINDER_SHORTENING_M)],
+        rgba=[0.85, 0.6, 0.2, 1.0],
+    )
+    wall.contype = PEG_WALL_BIT
+    wall.conaffinity = 0
+    _set_contact(wall, scene)
+
+    rho = scene.pad_radius_m
+    ring = r - rho
+    for i in range(scene.pad_count):
+        angle = 2.0 * math.pi * i / scene.pad_count
+        pad = tool.add_geom(
+            name=f"peg_pad{i}",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[rho, 0.0, 0.0],
+            pos=[ring * math.cos(angle), ring * math.sin(angle), tip_z - rho],
+            rgba=[0.85, 0.5, 0.15, 1.0],
+            group=3,
+        )
+        pad.contype = PEG_PAD_BIT
+        pad.conaffinity = 0
+        _set_contact(pad, scene)
+
+    tool.add_site(name=TIP_SITE, pos=[0.0, 0.0, tip_z], size=[0.002, 0, 0])
+
+
+def build_robot_spec(scene: SceneConfig) -> mujoco.MjSpec:
+    """The arm with its sensor, tool and the configured peg; no environment.
+
+    Its XML (``spec.to_xml()``) is what the controller's Pinocchio model is built from, so the
+    simulator and the controller share one description of the robot.
+    """
+    spec = mujoco.MjSpec.from_file(str(asset_path("arm.xml")))
+    _add_peg(spec, scene)
+    return spec
+
+
+def _plate_geom(
+    plate: mujoco.MjsBody,
+    scene: SceneConfig,
+    name: str,
+    half_size: tuple[float, float, float],
+    pos: tuple[float, float, float],
+    yaw: float = 0.0,
+    pitch: float = 0.0,
+) -> None:
+    quat = np.zeros(4)
+    mujoco.mju_euler2Quat(quat, np.array([yaw, pitch, 0.0]), "zyx")
+    geom = plate.add_geom(
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=list(half_size),
+        pos=list(pos),
+        quat=list(quat),
+        rgba=[0.55, 0.62, 0.7, 1.0],
+    )
+    geom.contype = 0
+    geom.conaffinity = PEG_WALL_BIT | PEG_PAD_BIT
+    _set_contact(geom, scene)
+
+
+def _ring(
+    plate: mujoco.MjsBody,
+    scene: SceneConfig,
+    prefix: str,
+    inner_radius: float,
+    outer_radius: float,
+    z_top: float,
+    z_bottom: float,
+) -> None:
+    """Boxes whose inner faces are tangent to ``inner_radius`` between two heights."""
+    n = scene.hole_segments
+    depth = outer_radius - inner_radius
+    half_width = outer_radius * math.tan(math.pi / n) + 1e-4
+    for i in range(n):
+        yaw = 2.0 * math.pi * i / n
+        centre = inner_radius + 0.5 * depth
+        _plate_geom(
+            plate,
+            scene,
+            f"{prefix}{i}",
+            (0.5 * depth, half_width, 0.5 * (z_top - z_bottom)),
+            (centre * math.cos(yaw), centre * math.sin(yaw), 0.5 * (z_top + z_bottom)),
+            yaw=yaw,
+        )
+
+
+def _add_plate(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
+    tilt_quat = np.zeros(4)
+    mujoco.mju_euler2Quat(
+        tilt_quat, np.array([scene.hole_tilt_rad[0], scene.hole_tilt_rad[1], 0.0]), "xyz"
+    )
+    plate = spec.worldbody.add_body(
+        name=PLATE_BODY, pos=list(scene.true_hole_position_m), quat=list(tilt_quat)
+    )
+    plate.add_site(name=HOLE_SITE, size=[0.002, 0, 0], rgba=[0.1, 0.8, 0.1, 1])
+    h = scene.plate_half_size_m
+    depth = scene.hole_depth_m
+    if not scene.with_hole:
+        _plate_geom(plate, scene, "plate_top", (h, h, 0.5 * depth), (0.0, 0.0, -0.5 * depth))
+        return
+
+    radius = scene.hole_radius_m
+    c = scene.chamfer_m
+    frame_inner = radius + c + 0.005  # half-size of the square opening of the outer frame
+    ring_outer = frame_inner * math.sqrt(2.0) + 0.002
+    _ring(plate, scene, "hole_wall", radius, ring_outer, -c, -depth)
+    if c > 0.0:
+        _ring(plate, scene, "hole_rim", radius + c, ring_outer, 0.0, -c)
+        n = scene.hole_segments
+        thickness = 0.5 * c
+        half_slope = 0.5 * c * math.sqrt(2.0)
+        half_width = (radius + c) * math.tan(math.pi / n) + 1e-4
+        for i in range(n):
+            yaw = 2.0 * math.pi * i / n
+            # Face centre at (R + c/2, -c/2); the box lies behind the 45° face.
+            face_r, face_z = radius + 0.5 * c, -0.5 * c
+            back = 0.5 * thickness / math.sqrt(2.0)
+            centre_r, centre_z = face_r + back, face_z - back
+            _plate_geom(
+                plate,
+                scene,
+                f"hole_chamfer{i}",
+                (half_slope, half_width, 0.5 * thickness),
+                (centre_r * math.cos(yaw), centre_r * math.sin(yaw), centre_z),
+                yaw=yaw,
+                pitch=-math.pi / 4.0,
+            )
+    # Square frame around the ring (four boxes) and the hole's bottom slab.
+    a = frame_inner
+    half_z = 0.5 * depth
+    _plate_geom(plate, scene, "frame_px", (0.5 * (h - a), h, half_z), (0.5 * (h + a), 0, -half_z))
+    _plate_geom(
+        plate, scene, "frame_nx", (0.5 * (h - a), h, half_z), (-0.5 * (h + a), 0, -half_z)
+    )
+    _plate_geom(plate, scene, "frame_py", (a, 0.5 * (h - a), half_z), (0, 0.5 * (h + a), -half_z))
+    _plate_geom(
+        plate, scene, "frame_ny", (a, 0.5 * (h - a), half_z), (0, -0.5 * (h + a), -half_z)
+    )
+    _plate_geom(plate, scene, "hole_bottom", (h, h, 0.005), (0.0, 0.0, -depth - 0.005))
+
+
+def build_scene_spec(scene: SceneConfig) -> mujoco.MjSpec:
+    """The full scene: robot, plate with hole, table, light and a close-up camera."""
+    spec = build_robot_spec(scene)
+    spec.modelname = "pih_scene"
+    opt = spec.option
+    opt.timestep = scene.timestep_s
+    opt.ccd_tolerance = scene.ccd_tolerance
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+
+    world = spec.worldbody
+    hx, hy, hz = scene.nominal_hole_position_m
+    table_top = hz - scene.hole_depth_m - 0.01
+    table = world.add_geom(
+        name="table",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.3, 0.3, 0.5 * table_top],
+        pos=[hx, hy, 0.5 * table_top],
+        rgba=[0.35, 0.3, 0.25, 1.0],
+    )
+    table.contype = 0
+    table.conaffinity = 0
+    world.add_light(pos=[hx, hy - 0.6, hz + 1.0], dir=[0, 0.5, -1.0])
+    world.add_light(pos=[hx + 0.6, hy + 0.3, hz + 0.8], dir=[-0.5, -0.3, -1.0])
+    target = np.array([hx, hy, hz + 0.01])
+    eye = target + np.array([0.05, -0.16, 0.06])
+    forward = target - eye
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    mat = np.column_stack([right, up, -forward])
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, mat.flatten())
+    world.add_camera(name=CAMERA, pos=list(eye), quat=list(quat), fovy=45.0)
+    _add_plate(spec, scene)
+    return spec

@@ -1,0 +1,467 @@
+"""Stiffness-matrix design for admittance-controlled peg-in-hole (pure numpy).
+
+Conventions (used by every function here):
+
+* 6-D order ``AXES = ("x", "y", "z", "rx", "ry", "rz")``; index constants ``X, Y, Z, RX, RY, RZ``
+  are 0..5. Axes are world-aligned, located at the peg tip (centre of the peg's bottom face),
+  z up.
+* Wrench ``F = [fx fy fz tx ty tz]`` (N, N·m) is what the ENVIRONMENT applies to the peg, taken
+  about the tip. Displacement ``dX = [dx dy dz drx dry drz]`` (m, rad) of the peg tip relative
+  to the commanded pose. Static law ``F = K dX`` (eq. (stiffness_matrix)), ``dX = K^-1 F``
+  (eq. (stiffness_matrix_inverse)); the dynamic law is eq. (admmitance_formula),
+  ``F = M ddX + D d(dX)/dt + K dX``.
+* Units of ``K``: translational block N/m, force/rotation block (rows x..z, cols rx..rz) N/rad,
+  moment/position block (rows rx..rz, cols x..z) N (= N·m/m), rotation block N·m/rad. The
+  compliance ``C = K^-1`` has the reciprocal units (e.g. ``C[Y, RX]`` in m/(N·m) = 1/N).
+* A contact force ``(0, 0, fz)`` at ``(px, py)`` from the tip gives ``tx = py fz`` and
+  ``ty = -px fz`` (right-handed), so the two PiH cross terms have OPPOSITE signs:
+  ``k_inv_{x r_y} = -k_inv_{y r_x}``. The paper's ``k_inv_{y r_x} = k_inv_{x r_y}``
+  (eq. (equation_kinvyrx)) holds only in its own moment sign convention.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "AXES", "PAPER_COMMAND_DEPTH_M", "PAPER_DIAGONAL", "PAPER_INDUCTION_DESIGNS_MM", "RX", "RY",
+    "RZ", "NotPositiveDefiniteError", "X", "Y", "Z", "admittance_poles",
+    "analytic_cross_compliance", "analytic_design", "analytic_design_for_peg",
+    "asymmetric_induction_yz", "block_triangular_modes", "centre_of_pressure_distance",
+    "compliance", "embed_yz_block", "hunting_width_m", "is_positive_definite", "is_triangular",
+    "max_symmetric_induction_m", "off_diagonal_indices", "paper_asymmetric_yz",
+    "require_positive_definite", "static_induction_yz", "stiffness_eigenvalues",
+    "symmetric_2d_is_positive_definite", "symmetric_induction_yz", "symmetric_stiffness_2d",
+    "triangular_stiffness",
+]
+
+AXES: tuple[str, ...] = ("x", "y", "z", "rx", "ry", "rz")
+X, Y, Z, RX, RY, RZ = range(6)
+
+PAPER_DIAGONAL = np.array([500.0, 500.0, 500.0, 50.0, 50.0, 50.0])
+"""Diagonal of the paper's 6-D experiment matrix: N/m (x, y, z) and N·m/rad (rx, ry, rz)."""
+PAPER_DIAGONAL.flags.writeable = False
+PAPER_INDUCTION_DESIGNS_MM: tuple[float, ...] = (20.0, 30.0, 60.0, 120.0)
+"""Induction designs of the paper's 2-D simulation (K_n20 ... K_n120), mm."""
+PAPER_COMMAND_DEPTH_M = 0.020
+"""Command depth below the plate surface (Delta L) in the paper's 2-D simulation, m."""
+
+_MAX_COND = 1e12
+_SYM_RTOL = 1e-9
+
+
+class NotPositiveDefiniteError(ValueError):
+    """A symmetric stiffness matrix is not positive definite."""
+
+
+# ----------------------------------------------------------------------------- validation
+def _array(value: object, name: str, shape: tuple[int, ...] | None = None) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be numeric, got {value!r}") from exc
+    if shape is not None and arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr.tolist()!r}")
+    return arr
+
+
+def _square(value: object, name: str = "K", n: int | None = None) -> np.ndarray:
+    arr = _array(value, name)
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
+        raise ValueError(f"{name} must be a square matrix, got shape {arr.shape}")
+    if n is not None and arr.shape != (n, n):
+        raise ValueError(f"{name} must have shape ({n}, {n}), got shape {arr.shape}")
+    return arr
+
+
+def _scalar(value: object, name: str, *, positive: bool = False, nonneg: bool = False) -> float:
+    arr = _array(value, name, shape=())
+    val = float(arr)
+    if positive and not val > 0.0:
+        raise ValueError(f"{name} must be > 0, got {val!r}")
+    if nonneg and not val >= 0.0:
+        raise ValueError(f"{name} must be >= 0, got {val!r}")
+    return val
+
+
+def _positive_vector(value: object, name: str, n: int = 6) -> np.ndarray:
+    arr = _array(value, name, shape=(n,))
+    if not np.all(arr > 0.0):
+        raise ValueError(f"{name} must be > 0 element-wise, got {arr.tolist()!r}")
+    return arr
+
+
+# ----------------------------------------------------------------------------- structure
+def off_diagonal_indices(upper: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, cols) of the 15 strict upper (``np.triu_indices(6, 1)``) or strict lower
+    (``np.tril_indices(6, -1)``) entries of a 6x6 matrix, both in row-major order."""
+    return np.triu_indices(6, 1) if upper else np.tril_indices(6, -1)
+
+
+def triangular_stiffness(
+    off_diagonal: object,
+    diagonal: object = PAPER_DIAGONAL,
+    *,
+    upper: bool = True,
+    diagonal_floor: float = 1e-3,
+) -> np.ndarray:
+    """Triangular 6x6 stiffness (new float64 array) from 15 off-diagonal values (units of the
+    blocks, see module docstring) in the order of :func:`off_diagonal_indices`.
+
+    The diagonal is clamped with ``np.maximum(diagonal, diagonal_floor)`` so that condition
+    eq. (condition6), ``k_ii > 0`` for all i, holds: the eigenvalues of a triangular K are its
+    diagonal, whatever the off-diagonal values.
+    """
+    off = _array(off_diagonal, "off_diagonal", shape=(15,))
+    diag = _array(diagonal, "diagonal", shape=(6,))
+    floor = _scalar(diagonal_floor, "diagonal_floor", positive=True)
+    K = np.diag(np.maximum(diag, floor))
+    K[off_diagonal_indices(upper)] = off
+    return K
+
+
+def is_triangular(K: object, atol: float = 0.0) -> bool:
+    """True if every strict-lower or every strict-upper entry has ``|k_ij| <= atol``."""
+    A = _square(K)
+    tol = _scalar(atol, "atol", nonneg=True)
+    return bool(np.all(np.abs(np.tril(A, -1)) <= tol) or np.all(np.abs(np.triu(A, 1)) <= tol))
+
+
+def stiffness_eigenvalues(K: object) -> np.ndarray:
+    """Eigenvalues of K: for an exactly triangular K its diagonal (real float64,
+    eq. (condition6)); otherwise ``np.linalg.eigvals`` (may be complex)."""
+    A = _square(K)
+    if is_triangular(A):
+        return np.diag(A).copy()
+    return np.linalg.eigvals(A)
+
+
+def _symmetric_part(A: np.ndarray) -> np.ndarray:
+    scale = float(np.max(np.abs(A)))
+    asym = float(np.max(np.abs(A - A.T)))
+    if asym > _SYM_RTOL * scale:
+        raise ValueError(
+            f"K must be symmetric within {_SYM_RTOL:g} relative (max |K - K^T| = {asym:.3g}); "
+            "use stiffness_eigenvalues for non-symmetric K"
+        )
+    return 0.5 * (A + A.T)
+
+
+def is_positive_definite(K: object, atol: float = 1e-12) -> bool:
+    """Whether a SYMMETRIC K is positive definite (``x^T K x > 0`` for all x != 0; for 2x2 this
+    is eq. (lambda6) with ``k_yy > 0``).
+
+    Tested by a Cholesky factorisation of ``K_sym - t I`` with ``t = atol + 8 n eps max|K|``
+    (``atol`` in the units of K, the second term absorbs rounding), i.e. it returns whether the
+    smallest eigenvalue exceeds ``t``; a matrix exactly on the boundary (eigenvalue 0) is not PD.
+    Raises ValueError if K is not symmetric within 1e-9 relative.
+    """
+    A = _symmetric_part(_square(K))
+    rounding = 8 * A.shape[0] * np.finfo(float).eps * float(np.max(np.abs(A)))
+    tol = _scalar(atol, "atol", nonneg=True) + rounding
+    try:
+        np.linalg.cholesky(A - tol * np.eye(A.shape[0]))
+    except np.linalg.LinAlgError:
+        return False
+    return True
+
+
+def require_positive_definite(K: object) -> None:
+    """Raise :class:`NotPositiveDefiniteError` (naming the smallest eigenvalue) unless the
+    symmetric K is positive definite (see :func:`is_positive_definite`)."""
+    if not is_positive_definite(K):
+        lam = float(np.linalg.eigvalsh(_symmetric_part(_square(K)))[0])
+        raise NotPositiveDefiniteError(f"K is not positive definite: smallest eigenvalue {lam:.6g}")
+
+
+def compliance(K: object) -> np.ndarray:
+    """Compliance ``K^-1`` (eq. (stiffness_matrix_inverse)), by ``np.linalg.solve``.
+
+    Raises ValueError if K is singular or ill-conditioned (2-norm condition number > 1e12). For
+    a triangular K the result is triangular of the same kind, with exact zeros in the other
+    triangle (a lower K is inverted through its transpose, so no row pivoting happens).
+    """
+    A = _square(K)
+    cond = float(np.linalg.cond(A))
+    if not cond <= _MAX_COND:
+        raise ValueError(f"K is singular or ill-conditioned: cond(K) = {cond:.3g} > 1e12")
+    eye = np.eye(A.shape[0])
+    if np.all(np.tril(A, -1) == 0.0):
+        return np.triu(np.linalg.solve(A, eye))
+    if np.all(np.triu(A, 1) == 0.0):
+        return np.tril(np.linalg.solve(A.T, eye).T)
+    return np.linalg.solve(A, eye)
+
+
+# ----------------------------------------------------------------------------- 2-D (y, z)
+def symmetric_stiffness_2d(k_yy: float, k_zz: float, k_n: float) -> np.ndarray:
+    """Symmetric y-z stiffness ``[[k_yy, k_n], [k_n, k_zz]]`` (N/m).
+
+    Eq. (stiffness_matrix_yz_sym).
+    """
+    return np.array([[_scalar(k_yy, "k_yy"), _scalar(k_n, "k_n")],
+                     [float(k_n), _scalar(k_zz, "k_zz")]])
+
+
+def symmetric_2d_is_positive_definite(k_yy: float, k_zz: float, k_n: float) -> bool:
+    """Eq. (lambda6): ``k_yy k_zz > k_n^2`` and ``k_yy > 0`` (boundary excluded)."""
+    a, b, n = _scalar(k_yy, "k_yy"), _scalar(k_zz, "k_zz"), _scalar(k_n, "k_n")
+    return bool(a > 0.0 and a * b > n * n)
+
+
+def embed_yz_block(block_2x2: object, diagonal: object = PAPER_DIAGONAL) -> np.ndarray:
+    """6x6 matrix ``diag(diagonal)`` with rows/cols (Y, Z) replaced by ``block_2x2``."""
+    block = _square(block_2x2, "block_2x2", n=2)
+    K = np.diag(_positive_vector(diagonal, "diagonal"))
+    K[Y:Z + 1, Y:Z + 1] = block
+    return K
+
+
+def asymmetric_induction_yz(
+    induction_m: float, command_depth_m: float, k_yy: float = 500.0, k_zz: float = 750.0
+) -> np.ndarray:
+    """Triangular y-z stiffness ``[[k_yy, k_yz], [0, k_zz]]`` (N/m), eq. (stiffness_matrix_yz_asym),
+    with ``k_yz = -induction k_yy / command_depth``.
+
+    Static law with mu = 0: the plate holds the tip ``dz = +command_depth`` above the command,
+    y is free (``f_y = 0 = k_yy dy + k_yz dz``), so ``dy = -k_yz dz / k_yy = induction`` (m) and
+    ``f_z = k_zz dz`` (N). Eigenvalues are ``k_yy, k_zz`` whatever k_yz (eq. (condition)).
+    """
+    ind = _scalar(induction_m, "induction_m")
+    dz = _scalar(command_depth_m, "command_depth_m", positive=True)
+    kyy = _scalar(k_yy, "k_yy", positive=True)
+    kzz = _scalar(k_zz, "k_zz", positive=True)
+    return np.array([[kyy, -ind * kyy / dz], [0.0, kzz]])
+
+
+def paper_asymmetric_yz(design_mm: float) -> np.ndarray:
+    """The paper's ``K_n<design>``: ``[[500, -500 design/20], [0, 750]]`` (N/m); 20/30/60/120 mm
+    give -500/-750/-1500/-3000, i.e. ``asymmetric_induction_yz(design_mm / 1000, 0.02)``."""
+    d = _scalar(design_mm, "design_mm")
+    return np.array([[500.0, -500.0 * d / 20.0], [0.0, 750.0]])
+
+
+def symmetric_induction_yz(
+    induction_m: float, command_depth_m: float, k_yy: float = 500.0, contact_force_n: float = 15.0
+) -> np.ndarray:
+    """Symmetric y-z design (the project's rule for the paper's unprinted K_d20, K_d30), N/m.
+
+    In contact ``dz = command_depth`` and ``f_y = 0 = k_yy dy + k_n dz``, so
+    ``dy = -k_n dz / k_yy``; then ``f_z = k_n dy + k_zz dz = (k_zz - k_n^2 / k_yy) dz``. Choosing
+    ``k_n = -induction k_yy / command_depth`` gives ``dy = induction`` (mu = 0) and
+    ``k_zz = contact_force / command_depth + k_n^2 / k_yy`` gives ``f_z = contact_force``. The
+    result is PD by construction: ``k_yy k_zz - k_n^2 = k_yy contact_force / command_depth > 0``
+    (eq. (lambda6)); the price is a normal stiffness k_zz growing with induction^2.
+    """
+    ind = _scalar(induction_m, "induction_m")
+    dz = _scalar(command_depth_m, "command_depth_m", positive=True)
+    kyy = _scalar(k_yy, "k_yy", positive=True)
+    fc = _scalar(contact_force_n, "contact_force_n", positive=True)
+    k_n = -ind * kyy / dz
+    return symmetric_stiffness_2d(kyy, fc / dz + k_n * k_n / kyy, k_n)
+
+
+def max_symmetric_induction_m(k_yy: float, k_zz: float, command_depth_m: float) -> float:
+    """Supremum of ``|dy| = |k_n| dz / k_yy`` over PD symmetric matrices with FIXED diagonal:
+    eq. (lambda6) ``k_n^2 < k_yy k_zz`` gives ``command_depth sqrt(k_zz / k_yy)`` (m)."""
+    kyy = _scalar(k_yy, "k_yy", positive=True)
+    kzz = _scalar(k_zz, "k_zz", positive=True)
+    dz = _scalar(command_depth_m, "command_depth_m", positive=True)
+    return dz * math.sqrt(kzz / kyy)
+
+
+def static_induction_yz(K2: object, command_depth_m: float, mu: float = 0.0) -> tuple[float, float]:
+    """Static ``(dy [m], fz [N])`` of a y-z stiffness ``K2`` (symmetric or not) pressed on a plate.
+
+    Contact fixes ``dz = command_depth``. With ``mu = 0``, ``f_y = 0``: ``dy0 = -k_yz dz / k_yy``,
+    ``fz = k_zy dy + k_zz dz`` (``= k_zz dz`` for the triangular case). With ``mu > 0`` this
+    returns the friction-limited LOWER end: the first point, sliding from ``dy = 0`` toward
+    ``dy0`` (direction s), where Coulomb friction ``f_y = -s mu fz`` balances the spring:
+    ``dy = -(k_yz + s mu k_zz) dz / (k_yy + s mu k_zy)``, or 0 if static friction holds already
+    at ``dy = 0``. For triangular K2 this is ``dy0 - s mu k_zz dz / k_yy``; the quasi-static
+    response lies between it and ``dy0`` (the bound used by the tests). Raises ValueError if the
+    contact is lost (``fz <= 0``) or no friction-limited equilibrium exists
+    (``k_yy + s mu k_zy <= 0``).
+    """
+    A = _square(K2, "K2", n=2)
+    dz = _scalar(command_depth_m, "command_depth_m", positive=True)
+    m = _scalar(mu, "mu", nonneg=True)
+    (kyy, kyz), (kzy, kzz) = A
+    if not (kyy > 0.0 and kzz > 0.0):
+        raise ValueError(f"K2 needs positive diagonal, got {A.tolist()!r}")
+    dy0 = -kyz * dz / kyy
+    fz0 = kzy * dy0 + kzz * dz
+    if not fz0 > 0.0:
+        raise ValueError(f"contact lost: fz = {fz0:.6g} N <= 0 at dy = {dy0:.6g} m for K2")
+    if m == 0.0 or dy0 == 0.0:
+        return float(dy0), float(fz0)
+    if abs(kyz * dz) <= m * kzz * dz:
+        return 0.0, float(kzz * dz)
+    s = math.copysign(1.0, dy0)
+    den = kyy + s * m * kzy
+    if not den > 0.0:
+        raise ValueError(f"no friction-limited equilibrium for K2 with mu = {m!r}")
+    dy = -(kyz + s * m * kzz) * dz / den
+    return float(dy), float(kzy * dy + kzz * dz)
+
+
+# ----------------------------------------------------------------------------- peg geometry
+def _segment(rho: float, a: float) -> tuple[float, float]:
+    """Area and centroid distance from the centre of the part of a disk of radius rho beyond a
+    chord at signed distance a from its centre (half angle alpha = arccos(a / rho))."""
+    alpha = math.acos(min(1.0, max(-1.0, a / rho)))
+    area = rho * rho * (alpha - math.sin(alpha) * math.cos(alpha))
+    den = 3.0 * (2.0 * alpha - math.sin(2.0 * alpha))
+    dist = 4.0 * rho * math.sin(alpha) ** 3 / den if den > 0.0 else rho
+    return area, dist
+
+
+def centre_of_pressure_distance(
+    offset_m: float, peg_radius_m: float, hole_radius_m: float
+) -> float:
+    """Distance l (m) from the bottom-face centre to the centroid of the part of the face still
+    resting on the plate (uniform pressure), for a peg axis ``offset_m`` from the hole axis.
+
+    Face = peg disk (radius r) minus its lens-shaped intersection with the hole disk (radius
+    ``R >= r``). The lens is split by the radical chord at ``a = (d^2 + r^2 - R^2) / (2 d)`` from
+    the peg centre (``a < 0``: chord beyond the peg centre) into a peg-side and a hole-side
+    circular segment; a segment of radius rho and half angle alpha has area
+    ``rho^2 (alpha - sin alpha cos alpha)`` and centroid ``4 rho sin^3 alpha / (3 (2 alpha -
+    sin 2 alpha))`` from its circle centre. The face centroid lies on the side AWAY from the hole.
+    ``d >= r + R``: no overlap, l = 0. ``d <= R - r``: the peg falls into the hole (ValueError).
+    """
+    d = _scalar(offset_m, "offset_m", nonneg=True)
+    r = _scalar(peg_radius_m, "peg_radius_m", positive=True)
+    R = _scalar(hole_radius_m, "hole_radius_m", positive=True)
+    if R < r:
+        raise ValueError(f"hole_radius_m must be >= peg_radius_m, got {R!r} < {r!r}")
+    if d >= r + R:
+        return 0.0
+    if d <= R - r:
+        raise ValueError(
+            f"peg falls into the hole: offset_m = {d!r} <= hole_radius_m - peg_radius_m = {R - r!r}"
+        )
+    a = (d * d + r * r - R * R) / (2.0 * d)
+    area_p, dist_p = _segment(r, a)  # centroid at x = +dist_p (hole on +x)
+    area_h, dist_h = _segment(R, d - a)  # centroid at x = d - dist_h
+    lens_moment = area_p * dist_p + area_h * (d - dist_h)
+    return lens_moment / (math.pi * r * r - area_p - area_h)
+
+
+# ----------------------------------------------------------------------------- analytic design
+def analytic_cross_compliance(
+    delta_set_m: float, l_set_m: float, k_zz: float, command_depth_m: float
+) -> float:
+    """Eq. (equation_kinvyrx): ``k_inv_{y r_x} = -delta_set (1 / k_zz) / (l_set command_depth)``,
+    in m/(N·m) = 1/N. In this module's frame ``k_inv_{x r_y} = -k_inv_{y r_x}`` (module docstring).
+
+    Derivation (hole at +y, eq. (eqnation2_+y)): ``delta = k_inv_yy f_y + k_inv_{y r_x} tau_x``
+    with ``f_y = -mu f_z``, ``tau_x = -f_z l`` (the face rests on its -y side, centre of pressure
+    at ``(0, -l)``) and ``f_z = command_depth / k_inv_zz``; mu = 0 gives the formula. (The
+    paper's intermediate line drops the factor l; the final formula is the consistent one.)
+    """
+    delta = _scalar(delta_set_m, "delta_set_m", positive=True)
+    l_set = _scalar(l_set_m, "l_set_m", positive=True)
+    kzz = _scalar(k_zz, "k_zz", positive=True)
+    dz = _scalar(command_depth_m, "command_depth_m", positive=True)
+    return -delta * (1.0 / kzz) / (l_set * dz)
+
+
+def analytic_design(
+    delta_set_m: float, l_set_m: float, command_depth_m: float, diagonal: object = PAPER_DIAGONAL
+) -> np.ndarray:
+    """Upper-triangular 6x6 K from the analytic cross-compliance design.
+
+    ``C = diag(1 / diagonal)`` with ``C[Y, RX] = c`` (:func:`analytic_cross_compliance`, using
+    ``k_zz = diagonal[Z]``) and ``C[X, RY] = -c``; ``K = compliance(C)``. Only ``K[X, RY]`` and
+    ``K[Y, RX]`` are off-diagonal, ``K[Y, RX] = -c k_yy k_rxrx`` (N/rad), eigenvalues = diagonal.
+    A flat face resting at offset ``delta_set`` (``l = l_set``) under ``f_z = k_zz command_depth``
+    then moves the tip by exactly ``delta_set`` toward the hole, from any direction.
+    """
+    diag = _positive_vector(diagonal, "diagonal")
+    c = analytic_cross_compliance(delta_set_m, l_set_m, diag[Z], command_depth_m)
+    C = np.diag(1.0 / diag)
+    C[Y, RX] = c
+    C[X, RY] = -c
+    return compliance(C)
+
+
+def analytic_design_for_peg(
+    delta_set_m: float,
+    peg_radius_m: float,
+    hole_radius_m: float,
+    command_depth_m: float,
+    diagonal: object = PAPER_DIAGONAL,
+) -> np.ndarray:
+    """:func:`analytic_design` with ``l_set = centre_of_pressure_distance(delta_set, r, R)``."""
+    try:
+        l_set = centre_of_pressure_distance(delta_set_m, peg_radius_m, hole_radius_m)
+    except ValueError as exc:
+        raise ValueError(f"delta_set_m = {delta_set_m!r}: {exc}") from exc
+    if l_set == 0.0:
+        raise ValueError(
+            f"delta_set_m = {delta_set_m!r} >= peg_radius_m + hole_radius_m: the face rests fully "
+            "on the plate, no centre-of-pressure shift to design on"
+        )
+    return analytic_design(delta_set_m, l_set, command_depth_m, diagonal)
+
+
+def hunting_width_m(K: object, max_force_error_n: float, contact_radius_m: float) -> float:
+    """Worst-case lateral displacement change (m) from a contact-force error (Sec. II-E).
+
+    Error model: each force component ``|dF_i| <= e`` (N, ``e = max_force_error_n``) and each
+    moment component ``|dtau_j| <= e rho`` (N·m; a force <= e acting anywhere on the face within
+    ``rho = contact_radius_m`` of the tip). Through ``dX = K^-1 dF`` the exact maximum of
+    ``|dX_a|`` over that box is ``sum_i |C[a, i]| e + sum_j |C[a, j]| e rho``; the width is the
+    max over ``a in {x, y}``. For the analytic design, row y is eq. (eqnation2_+y) with the
+    maximum errors substituted: ``e / k_yy + |k_inv_{y r_x}| e rho``. Works for any 6x6 K.
+    """
+    C = compliance(_square(K, n=6))
+    e = _scalar(max_force_error_n, "max_force_error_n", nonneg=True)
+    rho = _scalar(contact_radius_m, "contact_radius_m", nonneg=True)
+    bound = np.array([e, e, e, e * rho, e * rho, e * rho])
+    return float(np.max(np.abs(C[[X, Y], :]) @ bound))
+
+
+# ----------------------------------------------------------------------------- dynamics
+def block_triangular_modes(mass_diag: object, damping_diag: object, K: object) -> np.ndarray:
+    """Roots (n, 2) complex of ``m_i s^2 + d_i s + k_ii`` per axis (1/s), eq. (admmitance_formula).
+
+    With diagonal M, D and a triangular K the state matrix of eq. (admmitance_formula) is
+    block-triangular (one 2x2 block per axis), so these are ALL its poles: stable for any
+    off-diagonal value iff ``k_ii > 0`` and ``d_i > 0`` (eq. (condition6)). Raises ValueError
+    if K is not triangular (use :func:`admittance_poles`). Column 0 holds the slower root.
+    """
+    A = _square(K)
+    n = A.shape[0]
+    m = _positive_vector(mass_diag, "mass_diag", n)
+    d = _array(damping_diag, "damping_diag", shape=(n,))
+    if not is_triangular(A):
+        raise ValueError("K must be triangular for block_triangular_modes; use admittance_poles")
+    roots = np.empty((n, 2), dtype=complex)
+    for i, (mi, di, ki) in enumerate(zip(m, d, np.diag(A), strict=True)):
+        disc = di * di - 4.0 * mi * ki
+        if disc >= 0.0:  # real roots, stable (cancellation-free) form
+            q = -0.5 * (di + math.copysign(math.sqrt(disc), di))
+            pair = (ki / q, q / mi) if q != 0.0 else (0.0, 0.0)
+            roots[i] = sorted(pair, reverse=True)
+        else:
+            w = math.sqrt(-disc) / (2.0 * mi)
+            roots[i] = (complex(-di / (2.0 * mi), w), complex(-di / (2.0 * mi), -w))
+    return roots
+
+
+def admittance_poles(mass_diag: object, damping_diag: object, K: object) -> np.ndarray:
+    """The 2n eigenvalues (1/s, complex) of ``[[0, I], [-M^-1 K, -M^-1 D]]`` for any K
+    (``M = diag(mass_diag)`` in kg / kg·m^2, ``D = diag(damping_diag)``),
+    eq. (admmitance_formula)."""
+    A = _square(K)
+    n = A.shape[0]
+    m = _positive_vector(mass_diag, "mass_diag", n)
+    d = _array(damping_diag, "damping_diag", shape=(n,))
+    state = np.block([[np.zeros((n, n)), np.eye(n)], [-A / m[:, None], -np.diag(d / m)]])
+    return np.linalg.eigvals(state)
