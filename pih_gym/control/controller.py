@@ -3,7 +3,8 @@
 One tick (:meth:`AdmittanceController.tick`), from what a real robot controller sees — joint
 angles, joint velocities, the raw wrist F/T reading — to joint torques:
 
-1. tip wrench from the tared sensor reading, eq. (m_peg) (:mod:`pih_gym.control.wrench`);
+1. tip wrench from the sensor reading, eq. (m_peg) (:mod:`pih_gym.control.wrench`): the tool's
+   modelled weight at the current orientation is subtracted, the rest tared at start;
 2. admittance ``F = M ΔẌ + D ΔẊ + K ΔX``, eq. (admmitance_formula);
 3. target pose ``X_cmd(t) + ΔX`` (rotation part: ``exp([Δr]×) R_cmd``);
 4. inverse kinematics (Pinocchio, Newton steps warm-started from the last joint command),
@@ -23,7 +24,7 @@ from pih_gym.control.admittance import Admittance
 from pih_gym.control.joint_control import JointController
 from pih_gym.control.robot_model import RobotModel, rotation_error, rotation_from_vector
 from pih_gym.control.trajectory import PoseCommand
-from pih_gym.control.wrench import SensorTare, tip_wrench
+from pih_gym.control.wrench import SensorTare, tip_wrench, tool_gravity_reading
 
 
 def _solve(jacobian: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -106,7 +107,10 @@ class AdmittanceController:
         robot.update(q)
         sensor_p, sensor_r = robot.sensor_pose()
         tip_p, _ = robot.tip_pose()
-        tared = self.tare.apply(np.asarray(wrist_reading, dtype=float))
+        tool = robot.tool
+        weight = tool_gravity_reading(tool.mass_kg, tool.com_in_sensor_m, sensor_r,
+                                      robot.gravity_vector)
+        tared = self.tare.apply(np.asarray(wrist_reading, dtype=float) - weight)
         self.wrench = tip_wrench(tared, sensor_r, tip_p - sensor_p)
 
         # 2. Admittance (eq. admmitance_formula), once the sensor is tared.

@@ -14,12 +14,41 @@ from __future__ import annotations
 
 import os
 import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 TIP_FRAME = "tip"
 SENSOR_FRAME = "ft_sensor"
+
+
+@dataclass(frozen=True)
+class ToolLoad:
+    """What hangs on the wrist sensor: mass [kg] and centre of mass in the sensor frame [m]."""
+
+    mass_kg: float
+    com_in_sensor_m: np.ndarray
+
+
+def tool_load_from_mjcf(mjcf_xml: str, body: str = "tool", site: str = SENSOR_FRAME) -> ToolLoad:
+    """Read the tool's mass and centre of mass (relative to the sensor site) from the MJCF.
+
+    The sensor site must be on the tool body, unrotated. Raises ``ValueError`` naming what is
+    missing.
+    """
+    root = ET.fromstring(mjcf_xml)
+    node = next((b for b in root.iter("body") if b.get("name") == body), None)
+    if node is None:
+        raise ValueError(f"the robot MJCF has no body named {body!r}")
+    inertial = node.find("inertial")
+    sensor = next((s for s in node.findall("site") if s.get("name") == site), None)
+    if inertial is None or sensor is None:
+        raise ValueError(f"body {body!r} needs an <inertial> and the site {site!r}")
+    com = np.array([float(v) for v in inertial.get("pos", "0 0 0").split()])
+    site_pos = np.array([float(v) for v in sensor.get("pos", "0 0 0").split()])
+    return ToolLoad(float(inertial.get("mass")), com - site_pos)
 
 
 class RobotModel:
@@ -41,6 +70,8 @@ class RobotModel:
                 raise ValueError(f"the robot MJCF has no site/frame named {name!r}")
         self.tip_id = self.model.getFrameId(TIP_FRAME)
         self.sensor_id = self.model.getFrameId(SENSOR_FRAME)
+        self.tool = tool_load_from_mjcf(mjcf_xml)
+        self.gravity_vector = np.array(self.model.gravity.linear)
         self.lower_limits = self.model.lowerPositionLimit.copy()
         self.upper_limits = self.model.upperPositionLimit.copy()
 
@@ -77,6 +108,28 @@ class RobotModel:
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """``M(q) a + C(q, v) v + g(q)`` [N·m] (recursive Newton–Euler)."""
         return pin.rnea(self.model, self.data, q, v, a).copy()
+
+    def inverse_kinematics(
+        self,
+        position: np.ndarray,
+        rotation: np.ndarray,
+        q_start: np.ndarray,
+        iterations: int = 50,
+        tolerance: float = 1e-12,
+    ) -> np.ndarray:
+        """Joint angles that put the tip at ``(position, rotation)`` (Newton from ``q_start``).
+
+        Raises ``ValueError`` if the pose is not reached (out of reach or singular).
+        """
+        q = np.array(q_start, dtype=float)
+        for _ in range(iterations):
+            self.update(q)
+            p, r = self.tip_pose()
+            error = np.concatenate([position - p, rotation_error(rotation, r)])
+            if np.linalg.norm(error) < tolerance:
+                return q
+            q = q + np.linalg.lstsq(self.tip_jacobian(), error, rcond=1e-9)[0]
+        raise ValueError(f"inverse kinematics did not reach the tip pose at {position!r}")
 
     def forward_tip_pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Tip pose at ``q`` (runs forward kinematics)."""

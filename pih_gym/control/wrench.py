@@ -31,8 +31,26 @@ def tip_wrench(
     return out
 
 
+def tool_gravity_reading(
+    mass_kg: float, com_in_sensor_m: np.ndarray, sensor_rotation: np.ndarray,
+    gravity_world: np.ndarray,
+) -> np.ndarray:
+    """The wrist reading the tool's own weight produces, ``[f, τ]`` in the sensor frame (6,).
+
+    ``f = Rᵀ m g`` (the weight pushes on the sensor), ``τ = c × f`` with ``c`` the tool's centre
+    of mass in the sensor frame. Subtracting it before taring keeps the tool weight out of the
+    tip wrench when the tool rotates.
+    """
+    force = sensor_rotation.T @ (mass_kg * gravity_world)
+    out = np.empty(6)
+    out[:3] = force
+    out[3:] = np.cross(com_in_sensor_m, force)
+    return out
+
+
 class SensorTare:
-    """Removes the tool's weight (and any sensor bias) by averaging the first readings.
+    """Removes the sensor's bias (and whatever weight is not modelled) by averaging the first
+    readings.
 
     While taring, :meth:`apply` returns zeros. Paper/DESIGN.md: tare before contact.
     """

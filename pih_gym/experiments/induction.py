@@ -25,7 +25,6 @@ import numpy as np
 
 from pih_gym import stiffness
 from pih_gym.config import ControllerConfig, SceneConfig
-from pih_gym.control.robot_model import rotation_error
 from pih_gym.control.trajectory import VerticalApproach
 from pih_gym.loop import ClosedLoop
 
@@ -139,7 +138,8 @@ def run_induction(
     # Start above the plate's centre, offset so that the induced motion stays on the plate.
     hx, hy, _ = scene.nominal_hole_position_m
     start = np.array([hx, hy - 0.5 * scene.plate_half_size_m, surface_z + config.start_height_m])
-    loop.reset(qpos=_joint_start(loop, start, rotation))
+    robot = loop.controller.robot
+    loop.reset(qpos=robot.inverse_kinematics(start, rotation, loop.plant.joint_positions()))
     model_start, _ = loop.start_pose()
     approach = VerticalApproach(
         model_start, rotation, surface_z, config.command_depth_m, config.approach_speed_m_s
@@ -161,20 +161,6 @@ def run_induction(
     data = np.array(rows) if rows else np.zeros((1, 4))
     return InductionRun(matrix, mu, data[:, 0], data[:, 1], data[:, 2], data[:, 3], diverged,
                         config.settle_window_s)
-
-
-def _joint_start(loop: ClosedLoop, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """Joint angles that put the tip at ``position`` (Newton iterations on the model)."""
-    robot = loop.controller.robot
-    q = loop.plant.joint_positions()
-    for _ in range(50):
-        robot.update(q)
-        p, r = robot.tip_pose()
-        error = np.concatenate([position - p, rotation_error(rotation, r)])
-        if np.linalg.norm(error) < 1e-12:
-            break
-        q = q + np.linalg.solve(robot.tip_jacobian(), error)
-    return q
 
 
 def reproduce_induction(

@@ -45,6 +45,32 @@ class ContactSummary:
     wrench_on_peg_at_tip: np.ndarray  # (6,) world axes, about the tip [N, N·m]
 
 
+def peg_contact_summary(
+    model: mujoco.MjModel, data: mujoco.MjData, peg_geoms: set[int], tip: np.ndarray
+) -> ContactSummary:
+    """Contacts of the geoms ``peg_geoms``: count, deepest penetration, and their total wrench on
+    the peg about the point ``tip`` (world axes)."""
+    wrench = np.zeros(6)
+    frame_force = np.zeros(6)
+    depth = 0.0
+    count = 0
+    for i in range(data.ncon):
+        con = data.contact[i]
+        g1, g2 = int(con.geom[0]), int(con.geom[1])
+        if g1 not in peg_geoms and g2 not in peg_geoms:
+            continue
+        count += 1
+        depth = max(depth, -float(con.dist))
+        mujoco.mj_contactForce(model, data, i, frame_force)
+        frame = con.frame.reshape(3, 3)  # rows: normal, tangent1, tangent2
+        force = frame.T @ frame_force[:3]  # world force on geom2 from geom1
+        if g2 not in peg_geoms:  # the peg is geom1: it receives the opposite
+            force = -force
+        wrench[:3] += force
+        wrench[3:] += np.cross(con.pos - tip, force)
+    return ContactSummary(count=count, max_penetration_m=depth, wrench_on_peg_at_tip=wrench)
+
+
 class Plant:
     """MuJoCo simulation stepped one control period at a time.
 
@@ -209,23 +235,6 @@ class Plant:
     def contact_summary(self) -> ContactSummary:
         """Peg–plate contacts: count, deepest penetration, and their total wrench on the peg
         about the tip (world axes)."""
-        tip = self.data.site_xpos[self._tip]
-        wrench = np.zeros(6)
-        frame_force = np.zeros(6)
-        depth = 0.0
-        count = 0
-        for i in range(self.data.ncon):
-            con = self.data.contact[i]
-            g1, g2 = int(con.geom[0]), int(con.geom[1])
-            if g1 not in self._peg_geoms and g2 not in self._peg_geoms:
-                continue
-            count += 1
-            depth = max(depth, -float(con.dist))
-            mujoco.mj_contactForce(self.model, self.data, i, frame_force)
-            frame = con.frame.reshape(3, 3)  # rows: normal, tangent1, tangent2
-            force = frame.T @ frame_force[:3]  # world force on geom2 from geom1
-            if g2 not in self._peg_geoms:  # the peg is geom1: it receives the opposite
-                force = -force
-            wrench[:3] += force
-            wrench[3:] += np.cross(con.pos - tip, force)
-        return ContactSummary(count=count, max_penetration_m=depth, wrench_on_peg_at_tip=wrench)
+        return peg_contact_summary(
+            self.model, self.data, self._peg_geoms, self.data.site_xpos[self._tip]
+        )

@@ -13,9 +13,13 @@ The arm comes from ``assets/arm.xml``; this module adds what depends on the task
   bottom slab (a blind hole of depth ``hole_depth_m``). An optional 45° chamfer adds a ring of
   sloped boxes. With ``with_hole=False`` the plate is a single flat box.
 
-Contact settings follow DESIGN.md: ``ccd_tolerance`` ≤ 1e-8, ``solref = (2·dt, 1)``,
-``solimp = (0.95, 0.99, 0.0005, 0.5, 2)``, ``margin = gap = 0``, elliptic friction cones.
-Only the peg can touch the plate: arm geoms have ``contype = conaffinity = 0``.
+Contact settings follow DESIGN.md — ``ccd_tolerance`` ≤ 1e-8, ``solref = (2·dt, 1)``,
+``margin = gap = 0``, elliptic friction cones — with two changes measured here for *sliding*
+with friction (see :data:`FRICTION_SOLREF`): the friction rows get their own slower
+``solreffriction = (0.03, 1)`` and ``impratio = 100``, and ``solimp``'s dmin is 0.5. Without
+them a peg sliding on the plate at μ = 0.4 chatters (contact lost and regained every few
+steps), with or without the arm. Contacts are explicit pairs (peg geom × plate geom), so only
+the peg can touch the plate; no geom takes part in dynamic collision detection.
 
 This module and :mod:`pih_gym.sim.plant` are the only code that imports MuJoCo.
 """
@@ -30,9 +34,6 @@ import numpy as np
 from pih_gym.assets import asset_path
 from pih_gym.config import SceneConfig
 
-#: Collision bits: the peg's wall cylinder and its face pads collide with the plate only.
-PEG_WALL_BIT = 1
-PEG_PAD_BIT = 2
 #: Length by which the wall cylinder stops short of the bottom face [m].
 CYLINDER_SHORTENING_M = 1e-4
 #: z of the holder's end (where the peg starts) in the tool frame [m].
@@ -53,7 +54,19 @@ def contact_solref(timestep_s: float) -> list[float]:
     return [2.0 * timestep_s, 1.0]
 
 
-CONTACT_SOLIMP = [0.95, 0.99, 0.0005, 0.5, 2.0]
+#: Contact impedance. dmin 0.5 (DESIGN.md's probe used 0.95) softens the first µm of contact so
+#: that the friction-induced shift of the normal rows (below) does not lift the peg off.
+CONTACT_SOLIMP = [0.5, 0.99, 0.0005, 0.5, 2.0]
+#: Friction rows' own time constant and damping ratio. MuJoCo's friction rows carry a reference
+#: velocity term ∝ 1/timeconst; at the elliptic cone's boundary the solver turns μ times it into
+#: the normal row, which in steady sliding moves the normal spring's rest point outward by about
+#: 2 μ |v_t| tc_n² / tc_f. With tc_f = tc_n = 1 ms that is ~8 µm at 10 mm/s against ~0.1 µm of
+#: static penetration: the peg hovers, loses contact and slams back (normal force spikes of
+#: thousands of N on a flat plate at μ = 0.4, even with no arm). tc_f = 30 ms keeps the shift
+#: below the penetration while slip still stops in a few ms (a 1°-tilted peg still wedges).
+FRICTION_SOLREF = [0.03, 1.0]
+#: Ratio of frictional to normal constraint impedance; high so that sticking does not creep.
+IMPRATIO = 100.0
 
 
 def tip_offset_in_tool_m(scene: SceneConfig) -> float:
@@ -62,19 +75,36 @@ def tip_offset_in_tool_m(scene: SceneConfig) -> float:
 
 
 def _set_contact(geom: mujoco.MjsGeom, scene: SceneConfig) -> None:
+    """No dynamic collision detection: peg–plate contacts come from explicit pairs."""
+    geom.contype = 0
+    geom.conaffinity = 0
     geom.friction = [scene.friction, 0.005, 0.0001]
-    geom.solref = contact_solref(scene.timestep_s)
-    geom.solimp = CONTACT_SOLIMP
     geom.margin = 0.0
     geom.gap = 0.0
-    geom.condim = 3
+
+
+def _add_contact_pairs(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
+    """One explicit contact pair per (peg geom, plate geom): MuJoCo sets ``solreffriction``
+    only on pairs. Only the peg can touch the plate; nothing else collides."""
+    peg = [g for g in spec.body(TOOL_BODY).geoms if g.name.startswith("peg_")]
+    plate = list(spec.body(PLATE_BODY).geoms)
+    for g in peg:
+        for h in plate:
+            pair = spec.add_pair(geomname1=g.name, geomname2=h.name)
+            pair.condim = 3
+            pair.friction = [scene.friction, scene.friction, 0.005, 0.0001, 0.0001]
+            pair.solref = contact_solref(scene.timestep_s)
+            pair.solimp = CONTACT_SOLIMP
+            pair.solreffriction = FRICTION_SOLREF
+            pair.margin = 0.0
+            pair.gap = 0.0
 
 
 def _add_peg(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
     tool = spec.body(TOOL_BODY)
+    _add_peg_geoms(tool, scene)
     r = scene.peg_radius_m
     length = scene.peg_length_m
-    tip_z = tip_offset_in_tool_m(scene)
 
     # The tool's explicit inertial (sensor + holder) gains the peg's mass.
     peg_mass = PEG_DENSITY_KG_M3 * math.pi * r * r * length
@@ -91,6 +121,12 @@ def _add_peg(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
     tool.ipos = [0.0, 0.0, com]
     tool.inertia = [ixx, ixx, tool.inertia[2] + i_peg_zz]
 
+
+def _add_peg_geoms(tool: mujoco.MjsBody, scene: SceneConfig) -> None:
+    """Wall cylinder, face pads and the tip site on ``tool`` (peg along the body's +z)."""
+    r = scene.peg_radius_m
+    length = scene.peg_length_m
+    tip_z = tip_offset_in_tool_m(scene)
     wall = tool.add_geom(
         name="peg_wall",
         type=mujoco.mjtGeom.mjGEOM_CYLINDER,
@@ -98,8 +134,6 @@ def _add_peg(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
         pos=[0.0, 0.0, HOLDER_END_Z_M + 0.5 * (length - CYLINDER_SHORTENING_M)],
         rgba=[0.85, 0.6, 0.2, 1.0],
     )
-    wall.contype = PEG_WALL_BIT
-    wall.conaffinity = 0
     _set_contact(wall, scene)
 
     rho = scene.pad_radius_m
@@ -114,8 +148,6 @@ def _add_peg(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
             rgba=[0.85, 0.5, 0.15, 1.0],
             group=3,
         )
-        pad.contype = PEG_PAD_BIT
-        pad.conaffinity = 0
         _set_contact(pad, scene)
 
     tool.add_site(name=TIP_SITE, pos=[0.0, 0.0, tip_z], size=[0.002, 0, 0])
@@ -151,8 +183,6 @@ def _plate_geom(
         quat=list(quat),
         rgba=[0.55, 0.62, 0.7, 1.0],
     )
-    geom.contype = 0
-    geom.conaffinity = PEG_WALL_BIT | PEG_PAD_BIT
     _set_contact(geom, scene)
 
 
@@ -237,16 +267,46 @@ def _add_plate(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
     _plate_geom(plate, scene, "hole_bottom", (h, h, 0.005), (0.0, 0.0, -depth - 0.005))
 
 
-def build_scene_spec(scene: SceneConfig) -> mujoco.MjSpec:
-    """The full scene: robot, plate with hole, table, light and a close-up camera."""
-    spec = build_robot_spec(scene)
-    spec.modelname = "pih_scene"
+def _set_options(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
     opt = spec.option
     opt.timestep = scene.timestep_s
     opt.ccd_tolerance = scene.ccd_tolerance
     opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    opt.impratio = IMPRATIO
 
+
+def build_probe_spec(scene: SceneConfig, mass_kg: float = 0.5) -> mujoco.MjSpec:
+    """The peg alone on x, y, z slide joints (it cannot tilt) above the plate: a probe of the
+    contact model without the arm or the controller (DESIGN.md's contact study).
+
+    The probe body (``tool``) has its peg axis along world −z, like the arm's tool at ``home``,
+    and starts with the tip 1 mm above the nominal hole. Push it with ``xfrc_applied``.
+    """
+    spec = mujoco.MjSpec()
+    spec.modelname = "pih_probe"
+    _set_options(spec, scene)
+    hx, hy, hz = scene.nominal_hole_position_m
+    tip_z = tip_offset_in_tool_m(scene)
+    probe = spec.worldbody.add_body(name=TOOL_BODY, pos=[hx, hy, hz + 0.001 + tip_z],
+                                    quat=[0.0, 1.0, 0.0, 0.0])  # body +z points down
+    for axis, name in (([1, 0, 0], "slide_x"), ([0, 1, 0], "slide_y"), ([0, 0, 1], "slide_z")):
+        probe.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
+    probe.mass = mass_kg
+    probe.ipos = [0.0, 0.0, 0.5 * tip_z]
+    probe.inertia = [1e-4, 1e-4, 1e-4]
+    probe.explicitinertial = True
+    _add_peg_geoms(probe, scene)
+    _add_plate(spec, scene)
+    _add_contact_pairs(spec, scene)
+    return spec
+
+
+def build_scene_spec(scene: SceneConfig) -> mujoco.MjSpec:
+    """The full scene: robot, plate with hole, table, light and a close-up camera."""
+    spec = build_robot_spec(scene)
+    spec.modelname = "pih_scene"
+    _set_options(spec, scene)
     world = spec.worldbody
     hx, hy, hz = scene.nominal_hole_position_m
     table_top = hz - scene.hole_depth_m - 0.01
@@ -273,4 +333,5 @@ def build_scene_spec(scene: SceneConfig) -> mujoco.MjSpec:
     mujoco.mju_mat2Quat(quat, mat.flatten())
     world.add_camera(name=CAMERA, pos=list(eye), quat=list(quat), fovy=45.0)
     _add_plate(spec, scene)
+    _add_contact_pairs(spec, scene)
     return spec
