@@ -213,10 +213,13 @@ class JointControlConfig:
     """Derivative gain [1/s] (paper Table III)."""
     nominal_inertia: Vector6 = (2.0, 1.0, 0.8, 0.25, 0.15, 0.05)
     """Nominal joint inertia I [kg·m²] (paper Table III)."""
-    filter_cutoff_hz: float = 1.5
-    """Cutoff g of the disturbance observer's first-order filter. The paper's Table III gives
-    "1.5" for the derivative filter in Hz; ``pih_gym`` reads it as 1.5 Hz applied to the
-    observer (see docs/controller.md for the readings measured)."""
+    filter_cutoff_hz: float = 15.0
+    """Cutoff g of the disturbance observer's first-order filter [Hz]. Table III gives "1.5"
+    (Hz) for a "derivative filter"; we apply g to the observer and measured every reading
+    (``python -m pih_gym.experiments.observer_cutoff``, README): 1.5 Hz leaves 3.5 % static
+    rotation error from joint friction and lets the peg lift off when it breaks free into
+    sliding; ≥ 150 Hz (incl. 1500 rad/s and 1.5 kHz) bounces in contact. 15 Hz, ten times the
+    printed value, is the only reading both accurate and stable in contact: our default."""
     mode: JointControlMode = "dob"
     """``"dob"`` (paper) or ``"computed_torque"`` (Pinocchio inverse dynamics)."""
     acceleration_feedforward: bool = False

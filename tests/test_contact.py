@@ -123,3 +123,19 @@ def test_edge_moment_matches_centre_of_pressure(peg, offset_mm, direction_deg):
           f"error {np.linalg.norm(measured - expected) / np.linalg.norm(expected):.3f}")
     assert np.dot(measured, expected) > 0.0
     assert np.linalg.norm(measured - expected) < 0.20 * np.linalg.norm(expected)
+
+
+def test_tilted_hole_wedges_the_tight_peg():
+    """20 mm peg, 40 µm clearance, hole tilted 1°: a vertical peg jams once the clearance is
+    used up, near c / θ = 2.3 mm deep (DESIGN.md: a too-soft contact lets it slide in)."""
+    tilt = np.radians(1.0)
+    scene = dataclasses.replace(PEGS["20mm"], hole_tilt_rad=(tilt, 0.0))
+    loop, penetration = _press(scene, np.diag(st.PAPER_DIAGONAL), 0.020, 4.0)
+    tip, _ = loop.plant.tip_pose()
+    hole, rotation = loop.plant.hole_pose()
+    depth = -(rotation.T @ (tip - hole))[2]
+    expected = scene.clearance_m / tilt
+    print(f"\nwedged at {depth * 1e3:.2f} mm (c/θ = {expected * 1e3:.2f} mm), "
+          f"max penetration {penetration * 1e6:.1f} µm")
+    assert 0.5 * expected < depth < 2.5 * expected
+    assert penetration < 0.2e-3

@@ -8,67 +8,31 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import fit_second_order
 
 from pih_gym import stiffness as st
-from pih_gym.config import ControllerConfig, SceneConfig
-from pih_gym.control.robot_model import rotation_error
+from pih_gym.config import ControllerConfig
 from pih_gym.control.trajectory import PoseCommand
-from pih_gym.loop import ClosedLoop
+from pih_gym.experiments.free_space import (
+    fit_second_order,
+    free_space_loop,
+    large_triangular_stiffness,
+    push_tip,
+)
 
-FREE_SPACE = SceneConfig(with_hole=False)
 #: Mass of the tool beyond the wrist sensor (sensor housing, holder, 20 mm peg) [kg]: the sensor
 #: measures the push minus this mass times the tip's acceleration, so the tip moves as
 #: (M + m_tool) ẍ + D ẋ + K x = F in translation.
 TOOL_MASS_KG = 0.40 + 2700 * np.pi * 0.01**2 * 0.06
 
 
-def _free_loop(stiffness: np.ndarray, height_m: float = 0.05) -> tuple[ClosedLoop, PoseCommand]:
-    loop = ClosedLoop(FREE_SPACE, stiffness=stiffness)
-    _, rotation = loop.start_pose()
-    hx, hy, hz = FREE_SPACE.nominal_hole_position_m
-    q = loop.controller.robot.inverse_kinematics(
-        np.array([hx, hy, hz + height_m]), rotation, loop.plant.joint_positions()
-    )
-    loop.reset(qpos=q)
-    position, rotation = loop.start_pose()
-    command = PoseCommand(position, rotation)
-    for _ in range(1000):  # tare, let the observer settle
-        loop.tick(command)
-    return loop, command
-
-
-def _push(loop: ClosedLoop, command: PoseCommand, wrench: np.ndarray, seconds: float):
-    p0, r0 = loop.plant.tip_pose()
-    loop.plant.apply_tip_wrench(wrench)
-    tip, admittance = [], []
-    for _ in range(round(seconds / 0.001)):
-        assert loop.tick(command)
-        p, r = loop.plant.tip_pose()
-        tip.append(np.concatenate([p - p0, rotation_error(r, r0)]))
-        admittance.append(loop.controller.admittance.displacement.copy())
-    return np.arange(1, len(tip) + 1) * 0.001, np.array(tip), np.array(admittance)
-
-
-def _large_triangular() -> np.ndarray:
-    k = np.diag(st.PAPER_DIAGONAL)
-    k[st.X, st.RY] = -3000.0
-    k[st.Y, st.RX] = 3000.0
-    k[st.X, st.Z] = 400.0
-    k[st.Y, st.Z] = -500.0
-    k[st.RX, st.RZ] = 20.0
-    return k
-
-
 @pytest.mark.parametrize("kind", ["diagonal", "triangular"])
 def test_static_displacement_is_compliance_times_wrench(kind):
-    k = np.diag(st.PAPER_DIAGONAL) if kind == "diagonal" else _large_triangular()
+    k = np.diag(st.PAPER_DIAGONAL) if kind == "diagonal" else large_triangular_stiffness()
     wrench = np.array([2.0, -3.0, 1.5, 0.2, -0.15, 0.1])
     expected = st.compliance(k) @ wrench
     assert np.abs(expected[:3]).max() < 0.04  # stays in free space
-    loop, command = _free_loop(k)
-    _, tip, _ = _push(loop, command, wrench, 5.0)
-    final = tip[-200:].mean(axis=0)
+    loop, command = free_space_loop(k)
+    final = push_tip(loop, command, wrench, 5.0)["tip"][-200:].mean(axis=0)
     for block in (slice(0, 3), slice(3, 6)):
         error = np.linalg.norm(final[block] - expected[block])
         assert error <= 0.03 * np.linalg.norm(expected[block]), (final, expected)
@@ -77,9 +41,8 @@ def test_static_displacement_is_compliance_times_wrench(kind):
 def test_rotational_step_response_has_model_frequency_and_damping():
     """r_x mode: m = 1 kg·m², d = 5, k = 50 → ω = 7.07 rad/s, ζ = 0.354, at the real tip."""
     k = np.diag(st.PAPER_DIAGONAL)
-    loop, command = _free_loop(k)
-    t, tip, _ = _push(loop, command, np.array([0, 0, 0, 0.5, 0, 0]), 3.0)
-    omega, zeta = fit_second_order(t, tip[:, 3], 0.5 / 50.0)
+    run = push_tip(*free_space_loop(k), np.array([0, 0, 0, 0.5, 0, 0]), 3.0)
+    omega, zeta = fit_second_order(run["time_s"], run["tip"][:, 3], 0.5 / 50.0)
     assert omega == pytest.approx(np.sqrt(50.0), rel=0.10)
     assert zeta == pytest.approx(5.0 / (2 * np.sqrt(50.0)), rel=0.10)
 
@@ -91,13 +54,12 @@ def test_translational_admittance_has_model_frequency_and_damping(kind, axis):
     In the upper-triangular K the z row has no off-diagonal terms, so the z mode is this
     second-order system however large the terms that z drives in the x and y rows.
     """
-    k = np.diag(st.PAPER_DIAGONAL) if kind == "diagonal" else _large_triangular()
-    loop, command = _free_loop(k)
+    k = np.diag(st.PAPER_DIAGONAL) if kind == "diagonal" else large_triangular_stiffness()
     wrench = np.zeros(6)
     wrench[axis] = 5.0
-    t, _, admittance = _push(loop, command, wrench, 2.0)
+    run = push_tip(*free_space_loop(k), wrench, 2.0)
     final = (st.compliance(k) @ wrench)[axis]
-    omega, zeta = fit_second_order(t, admittance[:, axis], final)
+    omega, zeta = fit_second_order(run["time_s"], run["admittance"][:, axis], final)
     mass = 1.0 + TOOL_MASS_KG
     assert omega == pytest.approx(np.sqrt(500.0 / mass), rel=0.10)
     assert zeta == pytest.approx(50.0 / (2 * np.sqrt(500.0 * mass)), rel=0.10)
@@ -109,9 +71,9 @@ def test_translational_admittance_has_model_frequency_and_damping(kind, axis):
     "the admittance command: fitted ω ≈ 15 rad/s, ζ ≈ 0.73 vs 18.6, 0.93 predicted. "
     "Acceleration feed-forward would close the gap but chatters in contact (see docs)."))
 def test_translational_step_response_at_the_real_tip():
-    loop, command = _free_loop(np.diag(st.PAPER_DIAGONAL))
-    t, tip, _ = _push(loop, command, np.array([0, 5.0, 0, 0, 0, 0]), 2.0)
-    omega, zeta = fit_second_order(t, tip[:, 1], 0.01)
+    run = push_tip(*free_space_loop(np.diag(st.PAPER_DIAGONAL)), np.array([0, 5.0, 0, 0, 0, 0]),
+                   2.0)
+    omega, zeta = fit_second_order(run["time_s"], run["tip"][:, 1], 0.01)
     mass = 1.0 + TOOL_MASS_KG
     assert omega == pytest.approx(np.sqrt(500.0 / mass), rel=0.10)
     assert zeta == pytest.approx(50.0 / (2 * np.sqrt(500.0 * mass)), rel=0.10)
@@ -119,8 +81,8 @@ def test_translational_step_response_at_the_real_tip():
 
 def test_position_loop_tracks_under_15_newton_load():
     """Steady state: the real tip is within 0.1 mm of X_cmd + ΔX with 15 N on it."""
-    loop, command = _free_loop(np.diag([5000.0, 5000.0, 5000.0, 50.0, 50.0, 50.0]))
-    _push(loop, command, np.array([0.0, 0.0, 15.0, 0.0, 0.0, 0.0]), 2.0)
+    loop, command = free_space_loop(np.diag([5000.0, 5000.0, 5000.0, 50.0, 50.0, 50.0]))
+    push_tip(loop, command, np.array([0.0, 0.0, 15.0, 0.0, 0.0, 0.0]), 2.0)
     target = command.position + loop.controller.admittance.displacement[:3]
     tip, _ = loop.plant.tip_pose()
     assert np.linalg.norm(tip - target) < 1e-4
@@ -129,7 +91,7 @@ def test_position_loop_tracks_under_15_newton_load():
 
 def test_joint_velocity_limits_are_enforced():
     """A 10 cm jump of the command: commanded and measured joint speeds stay at Table I."""
-    loop, command = _free_loop(np.diag(st.PAPER_DIAGONAL), height_m=0.08)
+    loop, command = free_space_loop(np.diag(st.PAPER_DIAGONAL), height_m=0.08)
     limits = np.asarray(ControllerConfig().joint.velocity_limits_rad_s)
     far = PoseCommand(command.position + np.array([-0.10, 0.10, 0.0]), command.rotation)
     peak_cmd = np.zeros(6)
@@ -149,7 +111,7 @@ def test_joint_velocity_limits_are_enforced():
 
 
 def test_torques_saturate_at_table_one():
-    loop, _ = _free_loop(np.diag(st.PAPER_DIAGONAL))
+    loop, _ = free_space_loop(np.diag(st.PAPER_DIAGONAL))
     limits = np.asarray(ControllerConfig().joint.torque_limits_nm)
     q = loop.plant.joint_positions()
     tau = loop.controller.joint.torque(q, np.zeros(6), q + 1.0, np.zeros(6), np.zeros(6))

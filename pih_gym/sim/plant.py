@@ -114,6 +114,8 @@ class Plant:
             [self.sensor.force_noise_std_n, self.sensor.torque_noise_std_nm], 3
         )
         self.diverged = False
+        self._renderer: mujoco.Renderer | None = None
+        self._renderer_size = (0, 0)
         self.reset()
 
     @staticmethod
@@ -170,6 +172,32 @@ class Plant:
             mujoco.mj_forward(self.model, self.data)
             return False
         return True
+
+    def set_hole(
+        self,
+        offset_m: tuple[float, float] | np.ndarray,
+        tilt_rad: tuple[float, float] | np.ndarray = (0.0, 0.0),
+    ) -> None:
+        """Move the plate so the true hole is ``offset_m`` (x, y) from the nominal one, tilted
+        by ``tilt_rad`` about world x and y (the scene's fields, changed without recompiling).
+        Call before :meth:`reset` or while the peg is clear of the plate."""
+        offset = np.asarray(offset_m, dtype=float)
+        tilt = np.asarray(tilt_rad, dtype=float)
+        if offset.shape != (2,) or tilt.shape != (2,) or not np.all(np.isfinite([*offset, *tilt])):
+            raise ValueError(f"hole offset and tilt must be 2 finite values each, got "
+                             f"{offset_m!r}, {tilt_rad!r}")
+        x, y, z = self.scene.nominal_hole_position_m
+        self.model.body_pos[self._plate] = [x + offset[0], y + offset[1], z]
+        quat = np.zeros(4)
+        mujoco.mju_euler2Quat(quat, np.array([tilt[0], tilt[1], 0.0]), "xyz")
+        self.model.body_quat[self._plate] = quat
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def set_friction(self, mu: float) -> None:
+        """Coulomb friction coefficient of every peg–plate contact pair."""
+        if not (np.isfinite(mu) and mu >= 0.0):
+            raise ValueError(f"friction must be a finite value >= 0, got {mu!r}")
+        self.model.pair_friction[:, :2] = mu
 
     # ------------------------------------------------------------------ robot interface
     def joint_positions(self) -> np.ndarray:
@@ -231,6 +259,23 @@ class Plant:
         lever = self.data.site_xpos[self._tip] - self.data.xipos[self._tool]
         self.data.xfrc_applied[self._tool, :3] = w[:3]
         self.data.xfrc_applied[self._tool, 3:] = w[3:] + np.cross(lever, w[:3])
+
+    def render(self, width: int = 480, height: int = 360, camera: str = "closeup") -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 from a scene camera (needs an OpenGL backend:
+        set ``MUJOCO_GL=egl`` or ``osmesa`` when headless)."""
+        if self._renderer is None or self._renderer_size != (width, height):
+            if self._renderer is not None:
+                self._renderer.close()
+            self._renderer = mujoco.Renderer(self.model, height=height, width=width)
+            self._renderer_size = (width, height)
+        self._renderer.update_scene(self.data, camera=camera)
+        return self._renderer.render().copy()
+
+    def close(self) -> None:
+        """Release the offscreen renderer, if any."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
 
     def contact_summary(self) -> ContactSummary:
         """Peg–plate contacts: count, deepest penetration, and their total wrench on the peg

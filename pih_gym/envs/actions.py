@@ -1,0 +1,152 @@
+"""Agent actions → triangular stiffness K (pure numpy).
+
+Every mode is a ``Box(-1, 1)`` float32 action, scaled here (SB3 convention). Out-of-range
+values are clipped to [-1, 1]; NaN or inf raises ``ValueError`` before anything reaches the
+physics. K is upper triangular (rows = wrench, columns = displacement, paper eq.
+(stiffness_matrix2)); its eigenvalues are its diagonal, so every action gives stable modes.
+
+Modes:
+
+* ``"offdiag"`` (default): the 15 strictly-upper entries, row-major
+  (:func:`pih_gym.stiffness.off_diagonal_indices`). Each block has its own range:
+  force/position ``(x,y) (x,z) (y,z)`` ± ``translational_range`` N/m, force/rotation (rows x, y, z ×
+  columns r_x, r_y, r_z) ± ``coupling_range`` N/rad, moment/rotation ``(r_x,r_y) (r_x,r_z)
+  (r_y,r_z)`` ± ``rotational_range`` N·m/rad. The diagonal is fixed.
+* ``"paper"``: only ``k_{x r_y}`` and ``k_{y r_x}`` (paper Sec. III-C), ± ``coupling_range``.
+* ``"offdiag+diag"``: the 15 entries above, then the 6 diagonal entries mapped affinely from
+  [-1, 1] to ``[k_min, k_max]`` per axis (translational and rotational ranges), so the
+  diagonal can never reach zero.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from pih_gym import stiffness as st
+
+ActionMode = Literal["offdiag", "paper", "offdiag+diag"]
+ACTION_MODES: tuple[str, ...] = ("offdiag", "paper", "offdiag+diag")
+_ROWS, _COLS = st.off_diagonal_indices(upper=True)
+
+
+def _block_of(row: int, col: int) -> str:
+    if col < 3:
+        return "translational"
+    if row < 3:
+        return "coupling"
+    return "rotational"
+
+
+@dataclass(frozen=True)
+class ActionScaling:
+    """Ranges of the stiffness entries an action in [-1, 1] maps to."""
+
+    mode: ActionMode = "offdiag"
+    diagonal: tuple[float, float, float, float, float, float] = tuple(st.PAPER_DIAGONAL)
+    """Diagonal of K in the modes that fix it: N/m (x, y, z), N·m/rad (r_x, r_y, r_z)."""
+    translational_range: float = 1000.0
+    """± bound of force/position off-diagonals [N/m]."""
+    coupling_range: float = 5000.0
+    """± bound of force/rotation off-diagonals [N/rad]; the paper's design for ±5√2 mm on the
+    20 mm peg needs ~3900."""
+    rotational_range: float = 100.0
+    """± bound of moment/rotation off-diagonals [N·m/rad]."""
+    translational_diagonal: tuple[float, float] = (100.0, 2000.0)
+    """[k_min, k_max] of the translational diagonal in ``offdiag+diag`` [N/m]."""
+    rotational_diagonal: tuple[float, float] = (10.0, 200.0)
+    """[k_min, k_max] of the rotational diagonal in ``offdiag+diag`` [N·m/rad]."""
+
+    def __post_init__(self) -> None:
+        if self.mode not in ACTION_MODES:
+            raise ValueError(f"action mode must be one of {ACTION_MODES}, got {self.mode!r}")
+        diagonal = np.asarray(self.diagonal, dtype=float)
+        if diagonal.shape != (6,) or not np.all(np.isfinite(diagonal)) or np.any(diagonal <= 0):
+            raise ValueError(f"diagonal must be 6 positive finite values, got {self.diagonal!r}")
+        for name in ("translational_range", "coupling_range", "rotational_range"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        for name in ("translational_diagonal", "rotational_diagonal"):
+            low, high = getattr(self, name)
+            if not (np.isfinite(low) and np.isfinite(high) and 0 < low < high):
+                raise ValueError(f"{name} must be 0 < k_min < k_max, got {(low, high)!r}")
+
+    @property
+    def size(self) -> int:
+        """Length of the action vector."""
+        return {"offdiag": 15, "paper": 2, "offdiag+diag": 21}[self.mode]
+
+    def _off_diagonal_scale(self) -> np.ndarray:
+        ranges = {
+            "translational": self.translational_range,
+            "coupling": self.coupling_range,
+            "rotational": self.rotational_range,
+        }
+        return np.array([ranges[_block_of(r, c)] for r, c in zip(_ROWS, _COLS, strict=True)])
+
+    def _diagonal_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        low = np.array([self.translational_diagonal[0]] * 3 + [self.rotational_diagonal[0]] * 3)
+        high = np.array([self.translational_diagonal[1]] * 3 + [self.rotational_diagonal[1]] * 3)
+        return low, high
+
+    def to_stiffness(self, action: np.ndarray) -> np.ndarray:
+        """The 6×6 upper-triangular K of an action (clipped to [-1, 1])."""
+        a = np.asarray(action, dtype=float).reshape(-1)
+        if a.shape != (self.size,):
+            raise ValueError(f"action must have {self.size} entries in mode {self.mode!r}, "
+                             f"got shape {np.shape(action)}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action contains NaN or inf: {a.tolist()!r}")
+        a = np.clip(a, -1.0, 1.0)
+        off = np.zeros(15)
+        diagonal = np.asarray(self.diagonal, dtype=float)
+        if self.mode == "paper":
+            off[_index(st.X, st.RY)] = a[0] * self.coupling_range
+            off[_index(st.Y, st.RX)] = a[1] * self.coupling_range
+        else:
+            off = a[:15] * self._off_diagonal_scale()
+        if self.mode == "offdiag+diag":
+            low, high = self._diagonal_bounds()
+            diagonal = low + 0.5 * (a[15:] + 1.0) * (high - low)
+        return st.triangular_stiffness(off, diagonal)
+
+    def from_stiffness(self, stiffness: np.ndarray, atol: float = 1e-6) -> np.ndarray:
+        """The action that gives ``stiffness``; ``ValueError`` if this mode cannot express it
+        (entries it fixes differ, a lower-triangular entry, or a value out of range)."""
+        k = np.asarray(stiffness, dtype=float)
+        if k.shape != (6, 6) or not np.all(np.isfinite(k)):
+            raise ValueError(f"stiffness must be a finite 6x6 matrix, got shape {k.shape}")
+        if np.any(np.abs(np.tril(k, -1)) > atol):
+            raise ValueError("stiffness has lower-triangular entries; the actions are upper "
+                             "triangular")
+        off = k[_ROWS, _COLS]
+        if self.mode == "paper":
+            action = np.array([off[_index(st.X, st.RY)], off[_index(st.Y, st.RX)]])
+            action = action / self.coupling_range
+            rest = np.delete(off, [_index(st.X, st.RY), _index(st.Y, st.RX)])
+            if np.any(np.abs(rest) > atol):
+                raise ValueError("mode 'paper' sets only k_{x r_y} and k_{y r_x}; the matrix has "
+                                 "other off-diagonal entries")
+        else:
+            action = off / self._off_diagonal_scale()
+        diagonal = np.diag(k)
+        if self.mode == "offdiag+diag":
+            low, high = self._diagonal_bounds()
+            action = np.concatenate([action, 2.0 * (diagonal - low) / (high - low) - 1.0])
+        elif not np.allclose(diagonal, self.diagonal, atol=atol, rtol=0.0):
+            raise ValueError(f"mode {self.mode!r} fixes the diagonal at {self.diagonal}, "
+                             f"got {diagonal.tolist()}")
+        if np.any(np.abs(action) > 1.0 + 1e-9):
+            raise ValueError(f"stiffness is outside the action ranges (action {action.round(3)})")
+        return np.clip(action, -1.0, 1.0)
+
+
+def _index(row: int, col: int) -> int:
+    """Position of the upper-triangular entry (row, col) in the 15-vector."""
+    for i, (r, c) in enumerate(zip(_ROWS, _COLS, strict=True)):
+        if (r, c) == (row, col):
+            return i
+    raise ValueError(f"({row}, {col}) is not strictly upper triangular")

@@ -1,0 +1,311 @@
+"""``pih_gym/PegInHole-v0``: choose the off-diagonal stiffness of a 1 kHz admittance controller.
+
+An episode: the hole is placed with a position error (default uniform in ±5 mm), the peg starts
+``start_height_m`` above the *nominal* hole, and the command goes straight down to
+``command_depth_m`` (ΔL) below the nominal surface — the paper's simple trajectory, no search.
+Every agent step sets K from the action and runs ``control_steps_per_action`` controller ticks.
+
+Observation (float32, clipped to ±10), index by index — all of it what a real robot knows:
+
+====  ===================================================  ==============
+0–2   tip force f_x, f_y, f_z (tared, world axes, on peg)  / 10 N
+3–5   tip moment τ_x, τ_y, τ_z about the tip               / 1 N·m
+6–8   tip position minus the nominal hole centre (world)   / 10 mm
+9–11  tip rotation vector from the vertical start pose     / 0.05 rad
+12–17 (``observe_velocity``) tip twist v, ω                / 0.05 m/s, 0.5 rad/s
+…     (``observe_stiffness``) the 21 upper-triangular K    / their action ranges
+====  ===================================================  ==============
+
+Reward = Σ weight × term (:class:`~pih_gym.envs.config.RewardConfig`), each term in
+``info["reward_<term>"]``: ``progress`` (privileged: decrease of lateral error + remaining
+depth to the success depth), ``success``, ``force`` (measured peak above a threshold), ``time``.
+
+Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured force
+above ``max_force_n``, physics divergence — ``info["diverged"]`` —, or the tip farther than
+``lost_distance_m`` from the hole axis). Truncation at ``max_episode_s`` (``TimeLimit``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+from pih_gym import stiffness as st
+from pih_gym.control.robot_model import rotation_error
+from pih_gym.control.trajectory import PoseCommand, VerticalApproach
+from pih_gym.envs.config import PegInHoleConfig
+from pih_gym.loop import ClosedLoop
+
+OBS_CLIP = 10.0
+_WRENCH_SCALE = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
+_POSE_SCALE = np.array([0.01, 0.01, 0.01, 0.05, 0.05, 0.05])
+_TWIST_SCALE = np.array([0.05, 0.05, 0.05, 0.5, 0.5, 0.5])
+_UPPER = np.triu_indices(6)
+REWARD_TERMS = ("progress", "success", "force", "time")
+
+
+class PegInHoleEnv(gym.Env):
+    """Peg-in-hole with an agent-chosen triangular stiffness. See the module docstring.
+
+    Args:
+        config: a :class:`PegInHoleConfig`; or leave it None and pass flat keyword overrides
+            (``PegInHoleConfig.from_kwargs``), e.g. ``peg_diameter_m=0.03``.
+        render_mode: ``"rgb_array"`` (offscreen) or ``"human"`` (MuJoCo's viewer).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"],
+                                          "render_fps": 20}
+
+    def __init__(
+        self,
+        config: PegInHoleConfig | None = None,
+        render_mode: str | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if config is not None and kwargs:
+            config = PegInHoleConfig.from_kwargs(**{**_flatten(config), **kwargs})
+        self.config = config if config is not None else PegInHoleConfig.from_kwargs(**kwargs)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, "
+                             f"got {render_mode!r}")
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.agent_period_s)}
+        cfg = self.config
+        self.loop = ClosedLoop(cfg.scene, cfg.controller, cfg.sensor,
+                               stiffness=cfg.action.to_stiffness(np.zeros(cfg.action.size)))
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (cfg.action.size,), np.float32)
+        size = 12 + 6 * cfg.observe_velocity + 21 * cfg.observe_stiffness
+        self.observation_space = gym.spaces.Box(-OBS_CLIP, OBS_CLIP, (size,), np.float32)
+
+        # Start pose: tip above the nominal hole, peg vertical, from the home keyframe.
+        self._nominal_hole = np.array(cfg.scene.nominal_hole_position_m)
+        robot = self.loop.controller.robot
+        _, self._start_rotation = self.loop.start_pose()
+        start = self._nominal_hole + np.array([0.0, 0.0, cfg.start_height_m])
+        self._start_q = robot.inverse_kinematics(start, self._start_rotation,
+                                                 self.loop.plant.joint_positions())
+        self._k_scale = self._stiffness_scale()
+        self._viewer = None
+        self._approach: VerticalApproach | None = None
+        self._reset_episode_state()
+
+    # ------------------------------------------------------------------ gym API
+    @property
+    def dt(self) -> float:
+        """Agent period [s]."""
+        return self.config.agent_period_s
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - {"hole_offset", "friction", "hole_tilt"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s): {sorted(unknown)}")
+        cfg, rng = self.config, self.np_random
+        rand = cfg.randomization
+        if "hole_offset" in options:
+            offset = np.asarray(options["hole_offset"], dtype=float)
+            if offset.shape != (2,) or not np.all(np.isfinite(offset)):
+                raise ValueError(f"hole_offset must be 2 finite values (m), got "
+                                 f"{options['hole_offset']!r}")
+        else:
+            half = rand.hole_offset_half_range_m
+            offset = rng.uniform(-half, half, 2)
+        offset = offset + np.asarray(cfg.scene.hole_offset_m)
+        tilt = np.asarray(cfg.scene.hole_tilt_rad, dtype=float)
+        if "hole_tilt" in options:
+            tilt = np.asarray(options["hole_tilt"], dtype=float)
+        elif rand.hole_tilt_std_rad > 0:
+            tilt = tilt + rng.normal(0.0, rand.hole_tilt_std_rad, 2)
+        friction = cfg.scene.friction
+        if "friction" in options:
+            friction = float(options["friction"])
+        elif rand.friction_range is not None:
+            friction = float(rng.uniform(*rand.friction_range))
+        plant = self.loop.plant
+        plant.set_hole(offset, tilt)
+        plant.set_friction(friction)
+        self._configure_sensor(rng)
+        self.loop.reset(qpos=self._start_q, seed=int(rng.integers(2**31)))
+        self._hole_offset = offset
+        self._friction = friction
+        self._reset_episode_state()
+        start, _ = self.loop.start_pose()
+        # Tare while holding still, then the vertical command starts (time 0 of the approach).
+        hold = PoseCommand(start, self._start_rotation)
+        for _ in range(cfg.controller.tare_ticks):
+            self.loop.tick(hold)
+        self._t0 = self.loop.time_s
+        self._approach = VerticalApproach(start, self._start_rotation, self._nominal_hole[2],
+                                          cfg.command_depth_m, cfg.approach_speed_m_s, 0.0)
+        self._distance = self._distance_to_goal()
+        return self._observation(), self._info()
+
+    def step(self, action: np.ndarray):
+        if self._approach is None:
+            raise RuntimeError("call reset() before step()")
+        cfg = self.config
+        stiffness = cfg.action.to_stiffness(action)  # validates: NaN/inf raise, clips
+        self.loop.controller.set_stiffness(stiffness)
+        peak_force = 0.0
+        diverged = False
+        for _ in range(cfg.control_steps_per_action):
+            if not self.loop.tick(self._approach(self.loop.time_s - self._t0)):
+                diverged = True
+                break
+            peak_force = max(peak_force, float(np.linalg.norm(self.loop.controller.wrench[:3])))
+        self._steps += 1
+        self._max_force = max(self._max_force, peak_force)
+        depth = self._insertion_depth()
+        lateral = self._lateral_error()
+        success = depth >= cfg.success_depth_m and lateral < 0.5 * cfg.scene.peg_radius_m
+        failure = diverged or peak_force > cfg.max_force_n or lateral > cfg.lost_distance_m
+        distance = self._distance_to_goal()
+        w = cfg.reward
+        terms = {
+            "progress": w.progress * (self._distance - distance),
+            "success": w.success * float(success and not self._succeeded),
+            "force": -w.force * max(0.0, peak_force - w.force_threshold_n),
+            "time": -w.time,
+        }
+        self._distance = distance
+        self._succeeded = self._succeeded or success
+        self._diverged = diverged
+        if success and self._success_time is None:
+            self._success_time = self.loop.time_s - self._t0
+        reward = float(sum(terms.values()))
+        info = self._info()
+        info.update({f"reward_{k}": float(v) for k, v in terms.items()})
+        info["failure"] = bool(failure and not success)
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(), reward, bool(success or failure), False, info
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self.loop.plant.render()
+        if self.render_mode == "human":
+            import mujoco.viewer
+
+            if self._viewer is None:
+                self._viewer = mujoco.viewer.launch_passive(self.loop.plant.model,
+                                                            self.loop.plant.data)
+            self._viewer.sync()
+        return None
+
+    def close(self) -> None:
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+        self.loop.plant.close()
+
+    # ------------------------------------------------------------------ internals
+    def _reset_episode_state(self) -> None:
+        self._steps = 0
+        self._max_force = 0.0
+        self._succeeded = False
+        self._diverged = False
+        self._success_time: float | None = None
+        self._t0 = 0.0
+        self._hole_offset = np.zeros(2)
+        self._friction = self.config.scene.friction
+
+    def _configure_sensor(self, rng: np.random.Generator) -> None:
+        rand = self.config.randomization
+        plant = self.loop.plant
+        base = self.config.sensor
+        noise_f = base.force_noise_std_n if rand.force_noise_std_n is None else \
+            rand.force_noise_std_n
+        noise_t = base.torque_noise_std_nm if rand.force_noise_std_n is None else \
+            0.02 * rand.force_noise_std_n
+        plant._noise_std = np.repeat([noise_f, noise_t], 3)
+        bias = np.concatenate([base.force_bias_n, base.torque_bias_nm])
+        if rand.bias_std_n > 0:
+            bias = bias + rng.normal(0.0, rand.bias_std_n, 6) * np.repeat([1.0, 0.02], 3)
+        plant._bias = bias
+
+    def _tip_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Tip pose from the controller's model at the measured joints (what the robot knows)."""
+        return self.loop.controller.tip_pose(self.loop.plant.joint_positions())
+
+    def _insertion_depth(self) -> float:
+        """Depth of the true tip below the true hole's surface, along its axis, when the tip is
+        inside the hole radius (privileged) [m]; 0 otherwise."""
+        tip, _ = self.loop.plant.tip_pose()
+        hole, rotation = self.loop.plant.hole_pose()
+        local = rotation.T @ (tip - hole)
+        if np.hypot(local[0], local[1]) > self.config.scene.hole_radius_m:
+            return 0.0
+        return float(max(0.0, -local[2]))
+
+    def _lateral_error(self) -> float:
+        tip, _ = self.loop.plant.tip_pose()
+        hole, rotation = self.loop.plant.hole_pose()
+        local = rotation.T @ (tip - hole)
+        return float(np.hypot(local[0], local[1]))
+
+    def _distance_to_goal(self) -> float:
+        remaining = max(0.0, self.config.success_depth_m - self._insertion_depth())
+        return self._lateral_error() + remaining
+
+    def _stiffness_scale(self) -> np.ndarray:
+        a = self.config.action
+        scale = np.empty((6, 6))
+        for r in range(6):
+            for c in range(6):
+                if r == c:
+                    scale[r, c] = a.translational_diagonal[1] if r < 3 else \
+                        a.rotational_diagonal[1]
+                elif c < 3:
+                    scale[r, c] = a.translational_range
+                elif r < 3:
+                    scale[r, c] = a.coupling_range
+                else:
+                    scale[r, c] = a.rotational_range
+        return scale[_UPPER]
+
+    def _observation(self) -> np.ndarray:
+        controller = self.loop.controller
+        position, rotation = self._tip_pose()
+        parts = [
+            controller.wrench / _WRENCH_SCALE,
+            (position - self._nominal_hole) / _POSE_SCALE[:3],
+            rotation_error(rotation, self._start_rotation) / _POSE_SCALE[3:],
+        ]
+        if self.config.observe_velocity:
+            robot = controller.robot
+            robot.update(self.loop.plant.joint_positions())
+            twist = robot.tip_jacobian() @ self.loop.plant.joint_velocities()
+            parts.append(twist / _TWIST_SCALE)
+        if self.config.observe_stiffness:
+            parts.append(controller.stiffness[_UPPER] / self._k_scale)
+        obs = np.concatenate(parts)
+        obs = np.nan_to_num(obs, nan=0.0, posinf=OBS_CLIP, neginf=-OBS_CLIP)
+        return np.clip(obs, -OBS_CLIP, OBS_CLIP).astype(np.float32)
+
+    def _info(self) -> dict[str, Any]:
+        k = self.loop.controller.stiffness
+        return {
+            "is_success": bool(self._succeeded),
+            "insertion_depth_m": self._insertion_depth(),
+            "lateral_error_m": self._lateral_error(),
+            "hole_offset_m": self._hole_offset.copy(),
+            "friction": self._friction,
+            "stiffness": k.copy(),
+            "stiffness_eigenvalues": st.stiffness_eigenvalues(k),
+            "max_force_n": self._max_force,
+            "sim_time_s": self.loop.time_s - self._t0,
+            "insertion_time_s": self._success_time,
+            "hunting_width_m": st.hunting_width_m(
+                k, self.config.hunting_force_error_n, self.config.scene.peg_radius_m
+            ),
+            "diverged": bool(self._diverged),
+        }
+
+
+def _flatten(config: PegInHoleConfig) -> dict[str, Any]:
+    """The top-level fields of a config, for re-applying keyword overrides on top of it."""
+    return {f.name: getattr(config, f.name) for f in dataclasses.fields(config)}
