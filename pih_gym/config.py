@@ -213,13 +213,13 @@ class JointControlConfig:
     """Derivative gain [1/s] (paper Table III)."""
     nominal_inertia: Vector6 = (2.0, 1.0, 0.8, 0.25, 0.15, 0.05)
     """Nominal joint inertia I [kg·m²] (paper Table III)."""
-    filter_cutoff_hz: float = 15.0
-    """Cutoff g of the disturbance observer's first-order filter [Hz]. Table III gives "1.5"
-    (Hz) for a "derivative filter"; we apply g to the observer and measured every reading
-    (``python -m pih_gym.experiments.observer_cutoff``, README): 1.5 Hz leaves 3.5 % static
-    rotation error from joint friction and lets the peg lift off when it breaks free into
-    sliding; ≥ 150 Hz (incl. 1500 rad/s and 1.5 kHz) bounces in contact. 15 Hz, ten times the
-    printed value, is the only reading both accurate and stable in contact: our default."""
+    filter_cutoff_hz: float = 1.5
+    """Cutoff g of the disturbance observer's first-order filter [Hz]: the paper's Table III
+    value ("1.5", Hz, "derivative filter"), applied to the observer. Every reading was measured
+    (``python -m pih_gym.experiments.observer_cutoff``, README): 1.5 Hz holds a flat face
+    still on the plate (moment std 0.003 N·m) and converges to the static compliance within
+    2 % in ~8 s; 15 Hz converges faster but rocks the face edge to edge at 3 Hz in contact
+    (moment std 0.12 N·m); ≥ 150 Hz (incl. 1500 rad/s and 1.5 kHz) bounces on the plate."""
     mode: JointControlMode = "dob"
     """``"dob"`` (paper) or ``"computed_torque"`` (Pinocchio inverse dynamics)."""
     acceleration_feedforward: bool = False

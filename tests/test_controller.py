@@ -32,7 +32,8 @@ def test_static_displacement_is_compliance_times_wrench(kind):
     expected = st.compliance(k) @ wrench
     assert np.abs(expected[:3]).max() < 0.04  # stays in free space
     loop, command = free_space_loop(k)
-    final = push_tip(loop, command, wrench, 5.0)["tip"][-200:].mean(axis=0)
+    # 10 s: the 1.5 Hz observer takes ~8 s to work the wrist joints out of their friction.
+    final = push_tip(loop, command, wrench, 10.0)["tip"][-200:].mean(axis=0)
     for block in (slice(0, 3), slice(3, 6)):
         error = np.linalg.norm(final[block] - expected[block])
         assert error <= 0.03 * np.linalg.norm(expected[block]), (final, expected)

@@ -92,14 +92,16 @@ class PegInHoleConfig:
     """Time limit of an episode [s] (truncation)."""
     command_depth_m: float = 0.020
     """ΔL: the vertical command goes this far below the (nominal) plate surface [m]."""
-    start_height_m: float = 0.005
+    start_height_m: float = 0.002
     """Tip height above the surface at reset [m]."""
-    approach_speed_m_s: float = 0.010
-    """Speed of the vertical command [m/s]."""
+    approach_speed_m_s: float = 0.005
+    """Speed of the vertical command [m/s]. At 10 mm/s the first impact (~100 N for a few ms)
+    kicks the 1 kg admittance mass off the plate; 5 mm/s lands within ~15 N."""
     success_depth_m: float = 0.010
     """Insertion depth (tip below the true hole's surface, inside the hole) counted a success."""
-    max_force_n: float = 150.0
-    """Safety limit on the measured tip force [N]: above it the episode fails."""
+    max_force_n: float = 100.0
+    """Safety limit [N]: the episode fails when the measured tip force, averaged over one agent
+    step, exceeds it (impacts of a few ms are reported in ``info["max_force_n"]``)."""
     lost_distance_m: float = 0.025
     """Failure when the tip is this far laterally from the true hole axis [m]."""
     hunting_force_error_n: float = 5.0

@@ -20,9 +20,11 @@ Reward = Σ weight × term (:class:`~pih_gym.envs.config.RewardConfig`), each te
 ``info["reward_<term>"]``: ``progress`` (privileged: decrease of lateral error + remaining
 depth to the success depth), ``success``, ``force`` (measured peak above a threshold), ``time``.
 
-Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured force
-above ``max_force_n``, physics divergence — ``info["diverged"]`` —, or the tip farther than
-``lost_distance_m`` from the hole axis). Truncation at ``max_episode_s`` (``TimeLimit``).
+Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured force,
+averaged over the agent step, above ``max_force_n``; physics divergence — ``info["diverged"]`` —, or the tip farther than
+``lost_distance_m`` from the hole axis). Truncation at ``max_episode_s`` (by the env itself, and by the registered ``TimeLimit``
+for the default config — pass ``max_episode_steps`` to ``gymnasium.make`` when changing the
+episode length or the agent rate).
 """
 
 from __future__ import annotations
@@ -151,18 +153,24 @@ class PegInHoleEnv(gym.Env):
         stiffness = cfg.action.to_stiffness(action)  # validates: NaN/inf raise, clips
         self.loop.controller.set_stiffness(stiffness)
         peak_force = 0.0
+        force_sum = 0.0
+        ticks = 0
         diverged = False
         for _ in range(cfg.control_steps_per_action):
             if not self.loop.tick(self._approach(self.loop.time_s - self._t0)):
                 diverged = True
                 break
-            peak_force = max(peak_force, float(np.linalg.norm(self.loop.controller.wrench[:3])))
+            force = float(np.linalg.norm(self.loop.controller.wrench[:3]))
+            peak_force = max(peak_force, force)
+            force_sum += force
+            ticks += 1
+        mean_force = force_sum / max(ticks, 1)
         self._steps += 1
         self._max_force = max(self._max_force, peak_force)
         depth = self._insertion_depth()
         lateral = self._lateral_error()
         success = depth >= cfg.success_depth_m and lateral < 0.5 * cfg.scene.peg_radius_m
-        failure = diverged or peak_force > cfg.max_force_n or lateral > cfg.lost_distance_m
+        failure = diverged or mean_force > cfg.max_force_n or lateral > cfg.lost_distance_m
         distance = self._distance_to_goal()
         w = cfg.reward
         terms = {
@@ -182,7 +190,8 @@ class PegInHoleEnv(gym.Env):
         info["failure"] = bool(failure and not success)
         if self.render_mode == "human":
             self.render()
-        return self._observation(), reward, bool(success or failure), False, info
+        truncated = self._steps >= cfg.max_episode_steps
+        return self._observation(), reward, bool(success or failure), truncated, info
 
     def render(self):
         if self.render_mode == "rgb_array":

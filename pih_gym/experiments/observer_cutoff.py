@@ -57,8 +57,8 @@ Figures = dict[str, float | str]
 #: Table columns: figure key → (header, format).
 COLUMNS: dict[str, tuple[str, str]] = {
     "g_hz": ("g [Hz]", ".4g"), "alpha": ("α", ".4f"),
-    "static_t_pct": ("static err. transl. [%]", ".2f"),
-    "static_r_pct": ("static err. rot. [%]", ".2f"),
+    "static_t_pct": ("static err. transl. 10 s [%]", ".2f"),
+    "static_r_pct": ("static err. rot. 10 s [%]", ".2f"),
     "omega": ("step ω [rad/s] (7.07)", ".2f"), "zeta": ("step ζ (0.354)", ".3f"),
     "track_um": ("track err. 2 s [µm]", ".1f"), "peak_um": ("peak err. 0.3 s [µm]", ".0f"),
     "press_fz": ("press f_z mean [N]", ".2f"), "press_fz_std": ("press f_z std [N]", ".3f"),
@@ -74,7 +74,7 @@ def _static(config: ControllerConfig) -> Figures:
     """Relative error [%] of the real tip's static displacement vs ``compliance(K) @ w``."""
     k = large_triangular_stiffness()
     expected = st.compliance(k) @ STATIC_WRENCH
-    tip = push_tip(*free_space_loop(k, config), STATIC_WRENCH, 5.0)["tip"]
+    tip = push_tip(*free_space_loop(k, config), STATIC_WRENCH, 10.0)["tip"]
     error = tip[-200:].mean(axis=0) - expected
     return {f"static_{name}_pct": 100.0 * float(np.linalg.norm(error[b])
                                                 / np.linalg.norm(expected[b]))
