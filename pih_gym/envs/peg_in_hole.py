@@ -20,11 +20,12 @@ Reward = Σ weight × term (:class:`~pih_gym.envs.config.RewardConfig`), each te
 ``info["reward_<term>"]``: ``progress`` (privileged: decrease of lateral error + remaining
 depth to the success depth), ``success``, ``force`` (measured peak above a threshold), ``time``.
 
-Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured force,
-averaged over the agent step, above ``max_force_n``; physics divergence — ``info["diverged"]`` —, or the tip farther than
-``lost_distance_m`` from the hole axis). Truncation at ``max_episode_s`` (by the env itself, and by the registered ``TimeLimit``
-for the default config — pass ``max_episode_steps`` to ``gymnasium.make`` when changing the
-episode length or the agent rate).
+Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured
+force, averaged over the agent step, above ``max_force_n``; physics divergence —
+``info["diverged"]`` —; or the tip farther than ``lost_distance_m`` from the hole axis).
+Truncation at ``max_episode_s``, by the env itself and by the registered ``TimeLimit`` for the
+default config (pass ``max_episode_steps`` to ``gymnasium.make`` when changing the episode
+length or the agent rate).
 """
 
 from __future__ import annotations
