@@ -16,6 +16,9 @@ Modes:
 * ``"offdiag+diag"``: the 15 entries above, then the 6 diagonal entries mapped affinely from
   [-1, 1] to ``[k_min, k_max]`` per axis (translational and rotational ranges), so the
   diagonal can never reach zero.
+* ``"symmetric"`` (for the symmetric baseline; K is then *not* triangular): the two couplings
+  ``k_{x r_y} = k_{r_y x}`` and ``k_{y r_x} = k_{r_x y}``, each mapped to
+  ``± symmetric_margin · sqrt(k_ii k_jj)``, so K stays positive definite (eq. lambda6).
 """
 
 from __future__ import annotations
@@ -27,8 +30,10 @@ import numpy as np
 
 from pih_gym import stiffness as st
 
-ActionMode = Literal["offdiag", "paper", "offdiag+diag"]
-ACTION_MODES: tuple[str, ...] = ("offdiag", "paper", "offdiag+diag")
+ActionMode = Literal["offdiag", "paper", "offdiag+diag", "symmetric"]
+ACTION_MODES: tuple[str, ...] = ("offdiag", "paper", "offdiag+diag", "symmetric")
+#: The symmetric couplings: (row, column) of the upper entry; the lower one mirrors it.
+SYMMETRIC_PAIRS = ((st.X, st.RY), (st.Y, st.RX))
 _ROWS, _COLS = st.off_diagonal_indices(upper=True)
 
 
@@ -58,6 +63,8 @@ class ActionScaling:
     """[k_min, k_max] of the translational diagonal in ``offdiag+diag`` [N/m]."""
     rotational_diagonal: tuple[float, float] = (10.0, 200.0)
     """[k_min, k_max] of the rotational diagonal in ``offdiag+diag`` [N·m/rad]."""
+    symmetric_margin: float = 0.99
+    """In ``symmetric`` mode |k_n| ≤ margin · sqrt(k_ii k_jj) < the PD limit."""
 
     def __post_init__(self) -> None:
         if self.mode not in ACTION_MODES:
@@ -69,6 +76,8 @@ class ActionScaling:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        if not 0.0 < self.symmetric_margin < 1.0:
+            raise ValueError(f"symmetric_margin must be in (0, 1), got {self.symmetric_margin!r}")
         for name in ("translational_diagonal", "rotational_diagonal"):
             low, high = getattr(self, name)
             if not (np.isfinite(low) and np.isfinite(high) and 0 < low < high):
@@ -77,7 +86,11 @@ class ActionScaling:
     @property
     def size(self) -> int:
         """Length of the action vector."""
-        return {"offdiag": 15, "paper": 2, "offdiag+diag": 21}[self.mode]
+        return {"offdiag": 15, "paper": 2, "offdiag+diag": 21, "symmetric": 2}[self.mode]
+
+    def _symmetric_limits(self) -> np.ndarray:
+        d = np.asarray(self.diagonal, dtype=float)
+        return np.array([self.symmetric_margin * np.sqrt(d[r] * d[c]) for r, c in SYMMETRIC_PAIRS])
 
     def _off_diagonal_scale(self) -> np.ndarray:
         ranges = {
@@ -93,7 +106,8 @@ class ActionScaling:
         return low, high
 
     def to_stiffness(self, action: np.ndarray) -> np.ndarray:
-        """The 6×6 upper-triangular K of an action (clipped to [-1, 1])."""
+        """The 6×6 K of an action (clipped to [-1, 1]): upper triangular, or symmetric in
+        ``symmetric`` mode."""
         a = np.asarray(action, dtype=float).reshape(-1)
         if a.shape != (self.size,):
             raise ValueError(f"action must have {self.size} entries in mode {self.mode!r}, "
@@ -101,6 +115,11 @@ class ActionScaling:
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action contains NaN or inf: {a.tolist()!r}")
         a = np.clip(a, -1.0, 1.0)
+        if self.mode == "symmetric":
+            k = np.diag(np.asarray(self.diagonal, dtype=float))
+            for value, (r, c) in zip(a * self._symmetric_limits(), SYMMETRIC_PAIRS, strict=True):
+                k[r, c] = k[c, r] = value
+            return k
         off = np.zeros(15)
         diagonal = np.asarray(self.diagonal, dtype=float)
         if self.mode == "paper":
@@ -119,6 +138,8 @@ class ActionScaling:
         k = np.asarray(stiffness, dtype=float)
         if k.shape != (6, 6) or not np.all(np.isfinite(k)):
             raise ValueError(f"stiffness must be a finite 6x6 matrix, got shape {k.shape}")
+        if self.mode == "symmetric":
+            return self._symmetric_action(k, atol)
         if np.any(np.abs(np.tril(k, -1)) > atol):
             raise ValueError("stiffness has lower-triangular entries; the actions are upper "
                              "triangular")
@@ -141,6 +162,25 @@ class ActionScaling:
                              f"got {diagonal.tolist()}")
         if np.any(np.abs(action) > 1.0 + 1e-9):
             raise ValueError(f"stiffness is outside the action ranges (action {action.round(3)})")
+        return np.clip(action, -1.0, 1.0)
+
+
+    def _symmetric_action(self, k: np.ndarray, atol: float) -> np.ndarray:
+        if not np.allclose(np.diag(k), self.diagonal, atol=atol, rtol=0.0):
+            raise ValueError(f"mode 'symmetric' fixes the diagonal at {self.diagonal}")
+        rest = k - np.diag(np.diag(k))
+        values = []
+        for r, c in SYMMETRIC_PAIRS:
+            if abs(k[r, c] - k[c, r]) > atol:
+                raise ValueError(f"mode 'symmetric' needs K[{r},{c}] = K[{c},{r}]")
+            values.append(k[r, c])
+            rest[r, c] = rest[c, r] = 0.0
+        if np.any(np.abs(rest) > atol):
+            raise ValueError("mode 'symmetric' sets only the x–r_y and y–r_x couplings")
+        action = np.array(values) / self._symmetric_limits()
+        if np.any(np.abs(action) > 1.0 + 1e-9):
+            raise ValueError(f"stiffness is outside the positive-definite range "
+                             f"(action {action.round(3)})")
         return np.clip(action, -1.0, 1.0)
 
 
