@@ -139,3 +139,19 @@ def test_tilted_hole_wedges_the_tight_peg():
           f"max penetration {penetration * 1e6:.1f} µm")
     assert 0.5 * expected < depth < 2.5 * expected
     assert penetration < 0.2e-3
+
+
+def test_chamfer_guides_a_small_offset_into_the_hole():
+    """A 1 mm × 45° chamfer turns a 0.8 mm position error into an insertion; the sharp-edged
+    hole does not (the peg rests on the rim)."""
+    depths = {}
+    for chamfer in (0.0, 0.001):
+        scene = dataclasses.replace(PEGS["20mm"], chamfer_m=chamfer, hole_offset_m=(0.0008, 0.0))
+        loop, penetration = _press(scene, np.diag(st.PAPER_DIAGONAL), 0.020, 4.0)
+        tip, _ = loop.plant.tip_pose()
+        hole, _ = loop.plant.hole_pose()
+        depths[chamfer] = hole[2] - tip[2]
+        assert penetration < 0.2e-3
+    print(f"\ndepth without chamfer {depths[0.0] * 1e3:.2f} mm, with {depths[0.001] * 1e3:.2f} mm")
+    assert depths[0.0] < 0.5e-3
+    assert depths[0.001] > 0.018

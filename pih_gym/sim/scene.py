@@ -31,7 +31,7 @@ import math
 import mujoco
 import numpy as np
 
-from pih_gym.assets import asset_path
+from pih_gym.resources import asset_path
 from pih_gym.config import SceneConfig
 
 #: Length by which the wall cylinder stops short of the bottom face [m].
