@@ -6,9 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from pih_gym.resources import asset_path
 from pih_gym.config import PAPER_LINK_LENGTHS_M, PAPER_TORQUE_LIMITS_NM, SceneConfig
 from pih_gym.control.robot_model import RobotModel
+from pih_gym.resources import asset_path
 from pih_gym.sim.plant import Plant
 
 

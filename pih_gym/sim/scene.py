@@ -31,8 +31,8 @@ import math
 import mujoco
 import numpy as np
 
-from pih_gym.resources import asset_path
 from pih_gym.config import SceneConfig
+from pih_gym.resources import asset_path
 
 #: Length by which the wall cylinder stops short of the bottom face [m].
 CYLINDER_SHORTENING_M = 1e-4
