@@ -37,6 +37,12 @@ SYMMETRIC_PAIRS = ((st.X, st.RY), (st.Y, st.RX))
 _ROWS, _COLS = st.off_diagonal_indices(upper=True)
 
 
+def _is_number(value: object) -> bool:
+    """A finite real number (bools and strings are not)."""
+    return (isinstance(value, (int, float, np.integer, np.floating))
+            and not isinstance(value, (bool, np.bool_)) and bool(np.isfinite(value)))
+
+
 def _block_of(row: int, col: int) -> str:
     if col < 3:
         return "translational"
@@ -50,7 +56,9 @@ class ActionScaling:
     """Ranges of the stiffness entries an action in [-1, 1] maps to."""
 
     mode: ActionMode = "offdiag"
-    diagonal: tuple[float, float, float, float, float, float] = tuple(st.PAPER_DIAGONAL)
+    diagonal: tuple[float, float, float, float, float, float] = tuple(
+        float(v) for v in st.PAPER_DIAGONAL
+    )
     """Diagonal of K in the modes that fix it: N/m (x, y, z), N·m/rad (r_x, r_y, r_z)."""
     translational_range: float = 1000.0
     """± bound of force/position off-diagonals [N/m]."""
@@ -73,15 +81,18 @@ class ActionScaling:
         if diagonal.shape != (6,) or not np.all(np.isfinite(diagonal)) or np.any(diagonal <= 0):
             raise ValueError(f"diagonal must be 6 positive finite values, got {self.diagonal!r}")
         for name in ("translational_range", "coupling_range", "rotational_range"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-        if not 0.0 < self.symmetric_margin < 1.0:
+            if not (_is_number(getattr(self, name)) and getattr(self, name) > 0):
+                raise ValueError(f"{name} must be a positive finite number, "
+                                 f"got {getattr(self, name)!r}")
+        if not (_is_number(self.symmetric_margin) and 0.0 < self.symmetric_margin < 1.0):
             raise ValueError(f"symmetric_margin must be in (0, 1), got {self.symmetric_margin!r}")
         for name in ("translational_diagonal", "rotational_diagonal"):
-            low, high = getattr(self, name)
-            if not (np.isfinite(low) and np.isfinite(high) and 0 < low < high):
-                raise ValueError(f"{name} must be 0 < k_min < k_max, got {(low, high)!r}")
+            bounds = getattr(self, name)
+            if (not isinstance(bounds, (tuple, list)) or len(bounds) != 2
+                    or not all(_is_number(v) for v in bounds)
+                    or not 0 < bounds[0] < bounds[1]):
+                raise ValueError(f"{name} must be (k_min, k_max) with 0 < k_min < k_max, "
+                                 f"got {bounds!r}")
 
     @property
     def size(self) -> int:

@@ -133,9 +133,10 @@ class PegInHoleEnv(gym.Env):
         plant.set_friction(friction)
         self._configure_sensor(rng)
         self.loop.reset(qpos=self._start_q, seed=int(rng.integers(2**31)))
+        self.loop.controller.set_stiffness(cfg.action.to_stiffness(np.zeros(cfg.action.size)))
+        self._reset_episode_state()
         self._hole_offset = offset
         self._friction = friction
-        self._reset_episode_state()
         start, _ = self.loop.start_pose()
         # Tare while holding still, then the vertical command starts (time 0 of the approach).
         hold = PoseCommand(start, self._start_rotation)
@@ -198,8 +199,14 @@ class PegInHoleEnv(gym.Env):
         if self.render_mode == "rgb_array":
             return self.loop.plant.render()
         if self.render_mode == "human":
+            import os
+
             import mujoco.viewer
 
+            if self._viewer is None and not (os.environ.get("DISPLAY")
+                                             or os.environ.get("WAYLAND_DISPLAY")):
+                raise RuntimeError('render_mode="human" needs a display (DISPLAY or '
+                                   'WAYLAND_DISPLAY); use render_mode="rgb_array" headless')
             if self._viewer is None:
                 self._viewer = mujoco.viewer.launch_passive(self.loop.plant.model,
                                                             self.loop.plant.data)
