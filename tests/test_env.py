@@ -1,7 +1,7 @@
 """The Gymnasium env ``pih_gym/PegInHole-v0``: registration, spaces, reward, seeding, info,
 rendering, and the paper's mechanism as a physics test.
 
-Short episodes (``max_episode_s=1.0``, 20 agent steps) wherever the full 8 s are not needed.
+Short episodes (``max_episode_s=1.0``, 20 agent steps) wherever the full 15 s are not needed.
 """
 
 from __future__ import annotations
@@ -163,7 +163,7 @@ def test_default_episode_length_matches_spec():
     env = gym.make(ENV_ID)
     cfg = env.unwrapped.config
     assert env.spec.max_episode_steps == cfg.max_episode_steps
-    assert cfg.max_episode_steps == round(cfg.max_episode_s / cfg.agent_period_s) == 160
+    assert cfg.max_episode_steps == round(cfg.max_episode_s / cfg.agent_period_s) == 300
     env.close()
 
 
@@ -487,7 +487,8 @@ def test_analytic_cross_terms_move_the_peg_toward_the_hole(location):
     """Paper Sec. II-C: the off-diagonal k_{x r_y}, k_{y r_x} turn the contact moment of a peg
     resting off the hole into a displacement toward it; with zero off-diagonals the peg stays.
 
-    Full 8 s episodes at the default friction μ = 0.1, the analytic design for δ_set = 5 mm
+    8 s episodes without sensor noise (as measured) at the default friction μ = 0.1, the
+    analytic design for δ_set = 5 mm
     (``analytic_design_for_peg``) vs. the all-zero off-diagonal action. Statistic: the mean
     lateral error over the last second (20 agent steps), against the start. Induction: success,
     or ≥ 10 % less lateral error than at the start (0.5 / 0.7 mm); no induction: within 2 %
@@ -495,7 +496,8 @@ def test_analytic_cross_terms_move_the_peg_toward_the_hole(location):
     (4.1 mm at 7.07 mm) at μ = 0, at least 3 mm (2.1 mm) at μ = 0.1; the measured shifts are
     smaller (README / report), the direction holds.
     """
-    env = gym.make(ENV_ID)
+    env = gym.make(ENV_ID, max_episode_s=8.0, max_episode_steps=160, force_noise_std_n=0.0,
+                   torque_noise_std_nm=0.0)
     cfg = env.unwrapped.config
     design = st.analytic_design_for_peg(0.005, cfg.scene.peg_radius_m, cfg.scene.hole_radius_m,
                                         cfg.command_depth_m)

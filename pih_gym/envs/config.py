@@ -82,14 +82,19 @@ class PegInHoleConfig:
     """Physical scene; friction 0.1 by default (the paper gives no value for its experiment;
     its design assumes μ = 0 and its simulation used 0.4)."""
     controller: ControllerConfig = field(default_factory=ControllerConfig)
-    sensor: SensorConfig = field(default_factory=SensorConfig)
+    sensor: SensorConfig = field(
+        default_factory=lambda: SensorConfig(force_noise_std_n=0.05, torque_noise_std_nm=0.002)
+    )
+    """Wrist sensor: white noise of 0.05 N and 0.002 N·m per channel (a small 6-axis sensor's
+    resolution), so repeated trials at one location differ, as on a real robot."""
     action: ActionScaling = field(default_factory=ActionScaling)
     reward: RewardConfig = field(default_factory=RewardConfig)
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
     control_steps_per_action: int = 50
     """Controller ticks per agent step: 50 × 1 ms → the agent acts at 20 Hz."""
-    max_episode_s: float = 8.0
-    """Time limit of an episode [s] (truncation)."""
+    max_episode_s: float = 15.0
+    """Time limit of an episode [s] (truncation). The command reaches ΔL after 4.4 s; the
+    paper's insertions took tens of seconds on the real robot."""
     command_depth_m: float = 0.020
     """ΔL: the vertical command goes this far below the (nominal) plate surface [m]."""
     start_height_m: float = 0.002
