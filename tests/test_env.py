@@ -518,3 +518,22 @@ def test_analytic_cross_terms_move_the_peg_toward_the_hole(location):
     assert success_analytic or late_analytic <= 0.9 * start, (
         f"analytic design: {start * 1e3:.2f} → min {lateral_analytic.min() * 1e3:.2f}, "
         f"last second {late_analytic * 1e3:.2f} mm (zero: {late_zero * 1e3:.2f} mm)")
+
+
+def test_clearance_randomisation_rebuilds_the_hole():
+    env = gym.make(ENV_ID, clearance_range_m=(20e-6, 60e-6), max_episode_s=1.0,
+                   max_episode_steps=20)
+    clearances = set()
+    for seed in range(4):
+        _, info = env.reset(seed=seed)
+        assert 20e-6 <= info["clearance_m"] <= 60e-6
+        assert env.unwrapped.loop.scene.clearance_m == info["clearance_m"]
+        clearances.add(info["clearance_m"])
+    assert len(clearances) == 4
+    _, info = env.reset(seed=0, options={"clearance": 100e-6})
+    assert info["clearance_m"] == 100e-6
+    with pytest.raises(ValueError, match="clearance_m"):
+        env.reset(seed=0, options={"clearance": -1e-6})
+    obs, *_ = env.step(np.zeros(15, np.float32))
+    assert np.all(np.isfinite(obs))
+    env.close()

@@ -52,6 +52,9 @@ class RandomizationConfig:
     """Hole position error uniform in ±this square in x and y [m] (paper: ±5 mm)."""
     friction_range: tuple[float, float] | None = None
     """μ uniform in this range; None: the scene's friction."""
+    clearance_range_m: tuple[float, float] | None = None
+    """Diametral clearance uniform in this range (a part tolerance) [m]; None: the scene's. The
+    plant is rebuilt for each new clearance (~25 ms)."""
     hole_tilt_std_rad: float = 0.0
     """Standard deviation of the hole tilt about x and y [rad]."""
     force_noise_std_n: float | None = None
@@ -65,6 +68,13 @@ class RandomizationConfig:
         _check("bias_std_n", self.bias_std_n, nonneg=True)
         if self.force_noise_std_n is not None:
             _check("force_noise_std_n", self.force_noise_std_n, nonneg=True)
+        if self.clearance_range_m is not None:
+            low, high = self.clearance_range_m
+            _check("clearance_range_m[0]", low, nonneg=True)
+            _check("clearance_range_m[1]", high, nonneg=True)
+            if low > high:
+                raise ValueError(f"clearance_range_m must be (low, high), got "
+                                 f"{self.clearance_range_m}")
         if self.friction_range is not None:
             low, high = self.friction_range
             _check("friction_range[0]", low, nonneg=True)

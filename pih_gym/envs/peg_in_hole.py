@@ -104,7 +104,7 @@ class PegInHoleEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         options = dict(options or {})
-        unknown = set(options) - {"hole_offset", "friction", "hole_tilt"}
+        unknown = set(options) - {"hole_offset", "friction", "hole_tilt", "clearance"}
         if unknown:
             raise ValueError(f"unknown reset option(s): {sorted(unknown)}")
         cfg, rng = self.config, self.np_random
@@ -128,6 +128,13 @@ class PegInHoleEnv(gym.Env):
             friction = float(options["friction"])
         elif rand.friction_range is not None:
             friction = float(rng.uniform(*rand.friction_range))
+        clearance = cfg.scene.clearance_m
+        if "clearance" in options:
+            clearance = float(options["clearance"])
+        elif rand.clearance_range_m is not None:
+            clearance = float(rng.uniform(*rand.clearance_range_m))
+        if clearance != self.loop.scene.clearance_m:
+            self._rebuild(clearance)
         plant = self.loop.plant
         plant.set_hole(offset, tilt)
         plant.set_friction(friction)
@@ -220,6 +227,14 @@ class PegInHoleEnv(gym.Env):
         self.loop.plant.close()
 
     # ------------------------------------------------------------------ internals
+    def _rebuild(self, clearance_m: float) -> None:
+        """A new plant (and controller) for another hole clearance; same robot, same start."""
+        cfg = self.config
+        scene = dataclasses.replace(cfg.scene, clearance_m=clearance_m)  # validates the value
+        self.close()
+        self.loop = ClosedLoop(scene, cfg.controller, cfg.sensor,
+                               stiffness=cfg.action.to_stiffness(np.zeros(cfg.action.size)))
+
     def _reset_episode_state(self) -> None:
         self._steps = 0
         self._max_force = 0.0
@@ -254,7 +269,7 @@ class PegInHoleEnv(gym.Env):
         tip, _ = self.loop.plant.tip_pose()
         hole, rotation = self.loop.plant.hole_pose()
         local = rotation.T @ (tip - hole)
-        if np.hypot(local[0], local[1]) > self.config.scene.hole_radius_m:
+        if np.hypot(local[0], local[1]) > self.loop.scene.hole_radius_m:
             return 0.0
         return float(max(0.0, -local[2]))
 
@@ -311,6 +326,7 @@ class PegInHoleEnv(gym.Env):
             "lateral_error_m": self._lateral_error(),
             "hole_offset_m": self._hole_offset.copy(),
             "friction": self._friction,
+            "clearance_m": self.loop.scene.clearance_m,
             "stiffness": k.copy(),
             "stiffness_eigenvalues": st.stiffness_eigenvalues(k),
             "max_force_n": self._max_force,
