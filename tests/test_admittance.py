@@ -91,3 +91,12 @@ def test_tare_removes_the_average_offset():
         np.testing.assert_array_equal(tare.apply(offset + 0.001), np.zeros(6))
     assert tare.done
     np.testing.assert_allclose(tare.apply(offset + np.arange(6)), np.arange(6) - 0.001)
+
+
+def test_cross3_equals_numpy_cross():
+    from pih_gym.control.wrench import cross3
+
+    rng = np.random.default_rng(5)
+    for _ in range(100):
+        a, b = rng.normal(size=3), rng.normal(size=3)
+        np.testing.assert_allclose(cross3(a, b), np.cross(a, b), atol=1e-15)

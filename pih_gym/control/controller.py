@@ -125,22 +125,25 @@ class AdmittanceController:
         # 3. Inverse kinematics from the last joint command, rate-limited (Table I).
         step_budget = self.velocity_limits * self.ts
         q_cmd = self.q_cmd.copy()
-        jac = None
+        rhs = np.empty((6, 2))
+        rhs[:, 1] = target_twist
         for _ in range(self.config.ik_iterations):
             robot.update(q_cmd)
             p, r = robot.tip_pose()
-            jac = robot.tip_jacobian()
-            error = np.concatenate([target_p - p, rotation_error(target_r, r)])
-            dq = _solve(jac, error)
-            q_cmd += dq
-        self.ik_error = error
+            rhs[:3, 0] = target_p - p
+            rhs[3:, 0] = rotation_error(target_r, r)
+            # One solve for the Newton step and the commanded joint velocity J⁻¹ (Ẋ_cmd + ΔẊ)
+            # (the velocity from the last iteration's Jacobian).
+            solution = _solve(robot.tip_jacobian(), rhs)
+            q_cmd += solution[:, 0]
+        self.ik_error = rhs[:, 0].copy()
         dq_total = q_cmd - self.q_cmd
         scale = np.min(step_budget / np.maximum(np.abs(dq_total), 1e-300))
         if scale < 1.0:
             q_cmd = self.q_cmd + dq_total * scale
         q_cmd = np.clip(q_cmd, robot.lower_limits, robot.upper_limits)
 
-        v_cmd = _solve(jac, target_twist)
+        v_cmd = solution[:, 1]
         vscale = np.min(self.velocity_limits / np.maximum(np.abs(v_cmd), 1e-300))
         if vscale < 1.0:
             v_cmd = v_cmd * vscale

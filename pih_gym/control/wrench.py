@@ -10,6 +10,12 @@ from __future__ import annotations
 import numpy as np
 
 
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` for 3-vectors; ``np.cross`` costs ~15 µs of axis handling per call, this ~1."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def tip_wrench(
     sensor_wrench: np.ndarray,
     sensor_rotation: np.ndarray,
@@ -27,7 +33,7 @@ def tip_wrench(
     torque = sensor_rotation @ sensor_wrench[3:]
     out = np.empty(6)
     out[:3] = force
-    out[3:] = torque - np.cross(sensor_to_tip_world, force)
+    out[3:] = torque - cross3(sensor_to_tip_world, force)
     return out
 
 
@@ -44,7 +50,7 @@ def tool_gravity_reading(
     force = sensor_rotation.T @ (mass_kg * gravity_world)
     out = np.empty(6)
     out[:3] = force
-    out[3:] = np.cross(com_in_sensor_m, force)
+    out[3:] = cross3(com_in_sensor_m, force)
     return out
 
 
