@@ -537,3 +537,36 @@ def test_clearance_randomisation_rebuilds_the_hole():
     obs, *_ = env.step(np.zeros(15, np.float32))
     assert np.all(np.isfinite(obs))
     env.close()
+
+
+def test_a_diverging_simulation_ends_the_episode_with_a_flag(monkeypatch):
+    """The integrator blowing up (forced: mj_step writes NaN into the state from the 30th call
+    on) ends the episode with terminated and info["diverged"]; observations stay finite; the
+    next reset is clean."""
+    import mujoco
+
+    import pih_gym.sim.plant as plant_module
+
+    env = gym.make(ENV_ID, max_episode_s=1.0, max_episode_steps=20)
+    env.reset(seed=0)
+    calls = {"n": 0}
+    real_step = mujoco.mj_step
+
+    def exploding_step(model, data):
+        real_step(model, data)
+        calls["n"] += 1
+        if calls["n"] >= 30:
+            data.qvel[:] = np.nan
+
+    monkeypatch.setattr(plant_module.mujoco, "mj_step", exploding_step)
+    obs, reward, terminated, truncated, info = env.step(np.zeros(15, np.float32))
+    assert terminated and info["diverged"] and info["failure"]
+    assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+    assert np.all(np.isfinite(env.unwrapped.loop.plant.data.qvel))
+
+    monkeypatch.setattr(plant_module.mujoco, "mj_step", real_step)
+    obs, info = env.reset(seed=1)
+    assert not info["diverged"] and np.all(np.isfinite(obs))
+    obs, _, terminated, _, info = env.step(np.zeros(15, np.float32))
+    assert not info["diverged"] and not terminated
+    env.close()
