@@ -559,7 +559,7 @@ def test_a_diverging_simulation_ends_the_episode_with_a_flag(monkeypatch):
             data.qvel[:] = np.nan
 
     monkeypatch.setattr(plant_module.mujoco, "mj_step", exploding_step)
-    obs, reward, terminated, truncated, info = env.step(np.zeros(15, np.float32))
+    obs, reward, terminated, _, info = env.step(np.zeros(15, np.float32))
     assert terminated and info["diverged"] and info["failure"]
     assert np.all(np.isfinite(obs)) and np.isfinite(reward)
     assert np.all(np.isfinite(env.unwrapped.loop.plant.data.qvel))
