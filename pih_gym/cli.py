@@ -108,6 +108,47 @@ def _resolved_configs(policies: Sequence[str], pegs: Sequence[int],
     return configs
 
 
+def _train(args: argparse.Namespace) -> int:
+    from pih_gym.training.config import parse_overrides, resolve_config
+    from pih_gym.training.run import resume_config, train
+
+    env_kwargs = None if args.env_kwargs is None else parse_env_kwargs(args.env_kwargs)
+    overrides = parse_overrides(args.params)
+    verbose = 0 if args.quiet else 1
+    progress = False if args.quiet else None
+    options: dict[str, Any] = {name: getattr(args, name) for name in
+                               ("checkpoint_freq", "keep_checkpoints", "eval_freq")
+                               if getattr(args, name) is not None}
+    if args.resume is not None:
+        run_dir = Path(args.resume)
+        if args.out is not None and Path(args.out).resolve() != run_dir.resolve():
+            raise ValueError(f"--resume continues {run_dir} in place; --out must be the same "
+                             f"directory or omitted, got {args.out}")
+        config = resume_config(run_dir, algo=args.algo, env_id=args.env, env_kwargs=env_kwargs,
+                               n_envs=args.n_envs, seed=args.seed,
+                               total_timesteps=args.total_timesteps,
+                               hyperparams_file=args.hyperparams, overrides=overrides,
+                               **options)
+        run = {"config": config, "run_dir": run_dir, "resume": True}
+    else:
+        missing = [flag for flag, value in (("--algo", args.algo), ("--env", args.env),
+                                            ("--out", args.out)) if value is None]
+        if missing:
+            raise ValueError(f"a new run needs {', '.join(missing)} (or --resume RUN_DIR)")
+        config = resolve_config(args.algo, args.env, hyperparams_file=args.hyperparams,
+                                overrides=overrides, env_kwargs=env_kwargs or {},
+                                n_envs=args.n_envs, total_timesteps=args.total_timesteps,
+                                seed=0 if args.seed is None else args.seed, **options)
+        run = {"config": config, "run_dir": Path(args.out), "resume": False}
+    try:
+        result = train(**run, progress_bar=progress, verbose=verbose)
+    except KeyboardInterrupt as exc:
+        print(f"\npih-gym train: {exc or 'interrupted'}", file=sys.stderr)
+        return 130
+    print(result.summary())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pih-gym", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -149,7 +190,57 @@ def build_parser() -> argparse.ArgumentParser:
                                  "(e.g. friction=0.2 friction_range=[0.05,0.3])")
     evaluation.add_argument("--quiet", action="store_true", help="no progress line")
     evaluation.set_defaults(func=_evaluate)
+
+    import pih_gym
+
+    trainer = sub.add_parser(
+        "train",
+        help="train PPO or SAC (Stable-Baselines3): hyperparameters from training/hyperparams/"
+             "<algo>.yml keyed by env id, atomic checkpoints, --resume",
+    )
+    trainer.add_argument("--algo", choices=("ppo", "sac"), default=None,
+                         help="algorithm (required for a new run)")
+    trainer.add_argument("--env", choices=pih_gym.ENV_IDS, default=None,
+                         help="env id (required for a new run)")
+    trainer.add_argument("--env-kwargs", nargs="+", default=None, metavar="KEY=VALUE",
+                         help="env config overrides, values as JSON when they parse")
+    trainer.add_argument("--n-envs", type=int, default=None,
+                         help="parallel envs (default: the YAML's n_envs)")
+    trainer.add_argument("--total-timesteps", type=int, default=None,
+                         help="budget in agent steps counted from 0 (default: the YAML's "
+                              "n_timesteps); with --resume, a new budget for the run")
+    trainer.add_argument("--seed", type=int, default=None, help="seed (default 0)")
+    trainer.add_argument("--hyperparams", default=None, metavar="FILE",
+                         help="YAML keyed by env id (default: training/hyperparams/<algo>.yml)")
+    trainer.add_argument("--params", nargs="+", default=None, metavar="KEY=VALUE",
+                         help="hyperparameter overrides, values as JSON when they parse "
+                              "(e.g. learning_rate=1e-4 'policy_kwargs={\"net_arch\": [64, 64]}')")
+    trainer.add_argument("--checkpoint-freq", type=int, default=None,
+                         help="agent steps between atomic checkpoints (default 20000)")
+    trainer.add_argument("--keep-checkpoints", type=int, default=None,
+                         help="complete checkpoints kept (default 2)")
+    trainer.add_argument("--eval-freq", type=int, default=None,
+                         help="agent steps between evaluations on the held-out offsets "
+                              "(default 20000; 0: none)")
+    trainer.add_argument("--resume", default=None, metavar="RUN_DIR",
+                         help="continue RUN_DIR from its newest complete checkpoint")
+    trainer.add_argument("--out", default=None, metavar="RUN_DIR", help="run directory")
+    trainer.add_argument("--quiet", action="store_true", help="no progress bar, no log table")
+    trainer.set_defaults(func=_train)
+
+    bench = sub.add_parser(
+        "bench", help="tick cost against bare physics, controller breakdown, env throughput")
+    bench.add_argument("--out", default=None, help="write the figures as JSON")
+    bench.add_argument("--quick", action="store_true", help="short measurements (noisy)")
+    bench.set_defaults(func=_bench)
     return parser
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from pih_gym.bench import main as bench_main
+
+    argv = (["--out", args.out] if args.out else []) + (["--quick"] if args.quick else [])
+    return bench_main(argv)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -76,11 +76,16 @@ def episode_seed(seed: int, location_index: int, trial: int) -> int:
 
 
 def policy_label(name_or_path: str | Path) -> str:
-    """Name of a policy in the results: the baseline name, or a model file's stem."""
+    """Name of a policy in the results: the baseline name, or a model file's stem (its run
+    directory's name when the file is the training run's ``model.zip``)."""
     from pih_gym.policies import is_baseline
 
     text = str(name_or_path)
-    return text if is_baseline(text) else Path(text).stem
+    if is_baseline(text):
+        return text
+    path = Path(text)
+    return path.parent.name if path.stem in ("model", "best_model") and path.parent.name \
+        else path.stem
 
 
 def _file_label(label: str) -> str:

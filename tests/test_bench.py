@@ -33,3 +33,8 @@ def test_cli_writes_json(tmp_path, monkeypatch):
     out = tmp_path / "bench.json"
     assert main(["--out", str(out), "--quick"]) == 0
     assert json.loads(out.read_text()) == {"fake": True}
+    from pih_gym.cli import main as cli_main
+
+    out2 = tmp_path / "cli.json"
+    assert cli_main(["bench", "--quick", "--out", str(out2)]) == 0
+    assert json.loads(out2.read_text()) == {"fake": True}

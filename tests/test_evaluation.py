@@ -341,4 +341,13 @@ def test_evaluate_a_saved_model_in_its_stored_action_mode(saved_models):
     path = saved_models / "sac" / "model.zip"
     results = evaluate([path], pegs=(20,), locations=[(0.0, 0.0)], trials=1,
                        env_kwargs={"max_episode_s": 0.1}, progress=False)
-    assert len(results) == 1 and results[0].policy == "model" and results[0].steps == 2
+    assert len(results) == 1 and results[0].policy == "sac" and results[0].steps == 2
+
+
+def test_trained_models_are_labelled_by_their_run_directory():
+    from pih_gym.evaluation import policy_label
+
+    assert policy_label("runs/ppo_seed0/model.zip") == "ppo_seed0"
+    assert policy_label("runs/sac/best/best_model.zip") == "best"
+    assert policy_label("policies/my_policy.zip") == "my_policy"
+    assert policy_label("analytic") == "analytic"

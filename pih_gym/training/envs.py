@@ -1,0 +1,101 @@
+"""Training and evaluation envs: picklable factories, held-out hole offsets, vectorisation.
+
+``n_envs > 1`` runs the envs in ``SubprocVecEnv`` workers (``forkserver`` or ``spawn``: a fresh
+interpreter, never a fork of a process holding MuJoCo/torch state), each of which calls
+``torch.set_num_threads(1)`` first (DESIGN.md: two torch threads on two cores slowed SB3's
+update 5–10×). ``n_envs == 1`` uses ``DummyVecEnv`` in the learner's process. Every env is
+wrapped in SB3's ``Monitor`` with ``info_keywords=("is_success",)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+
+
+class HeldOutOffsets(gym.Wrapper):
+    """Resets the hole to the next offset of a fixed list (cycling) through the env's
+    ``options={"hole_offset": …}``; any ``n`` consecutive episodes cover all ``n`` offsets."""
+
+    def __init__(self, env: gym.Env, offsets_m: Sequence[tuple[float, float]]) -> None:
+        super().__init__(env)
+        if not offsets_m:
+            raise ValueError("offsets_m must not be empty")
+        self.offsets_m = tuple((float(dx), float(dy)) for dx, dy in offsets_m)
+        self._episode = 0
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        offset = self.offsets_m[self._episode % len(self.offsets_m)]
+        self._episode += 1
+        return self.env.reset(seed=seed, options={**(options or {}), "hole_offset": offset})
+
+
+@dataclass(frozen=True)
+class EnvFactory:
+    """Builds one monitored env; picklable, so ``SubprocVecEnv`` workers can call it."""
+
+    env_id: str
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    max_episode_steps: int | None = None
+    monitor_file: str | None = None
+    """Path prefix of the ``Monitor`` CSV (``.monitor.csv`` is appended); None: no file."""
+    offsets_m: tuple[tuple[float, float], ...] | None = None
+    """Held-out hole offsets cycled through per episode (evaluation envs)."""
+    torch_threads: int | None = 1
+    """``torch.set_num_threads`` before building the env (None: leave as is)."""
+
+    def __call__(self) -> gym.Env:
+        if self.torch_threads is not None:
+            import torch
+
+            torch.set_num_threads(self.torch_threads)
+        from stable_baselines3.common.monitor import Monitor
+
+        import pih_gym  # noqa: F401  (registers the ids in a fresh worker)
+
+        env = gym.make(self.env_id, max_episode_steps=self.max_episode_steps,
+                       **dict(self.env_kwargs))
+        if self.offsets_m:
+            env = HeldOutOffsets(env, self.offsets_m)
+        return Monitor(env, filename=self.monitor_file, info_keywords=("is_success",))
+
+
+def make_vec_env(factories: Sequence[EnvFactory], start_method: str = "forkserver"):
+    """``SubprocVecEnv`` for several factories, ``DummyVecEnv`` for one (in this process, so
+    its factory must not change the learner's torch threads: pass ``torch_threads=None``)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    if len(factories) == 1:
+        return DummyVecEnv(list(factories))
+    import multiprocessing
+
+    method = start_method if start_method in multiprocessing.get_all_start_methods() else "spawn"
+    return SubprocVecEnv(list(factories), start_method=method)
+
+
+def training_factories(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int,
+                       max_episode_steps: int, monitor_dir: str | Path | None
+                       ) -> list[EnvFactory]:
+    threads = 1 if n_envs > 1 else None
+    return [EnvFactory(env_id, dict(env_kwargs), max_episode_steps,
+                       None if monitor_dir is None else str(Path(monitor_dir) / f"train_{i}"),
+                       torch_threads=threads)
+            for i in range(n_envs)]
+
+
+def evaluation_factories(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int,
+                         max_episode_steps: int, offsets_m: Sequence[tuple[float, float]]
+                         ) -> list[EnvFactory]:
+    """Evaluation env ``i`` of ``n`` cycles through ``offsets_m[i::n]``, so an evaluation of
+    ``len(offsets_m)`` episodes (SB3 splits them evenly among the envs) runs each offset once."""
+    if len(offsets_m) % n_envs:
+        raise ValueError(f"{len(offsets_m)} evaluation offsets cannot be split evenly among "
+                         f"{n_envs} evaluation envs")
+    offsets = tuple((float(dx), float(dy)) for dx, dy in offsets_m)
+    threads = 1 if n_envs > 1 else None
+    return [EnvFactory(env_id, dict(env_kwargs), max_episode_steps, None, offsets[i::n_envs],
+                       torch_threads=threads) for i in range(n_envs)]
