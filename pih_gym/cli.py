@@ -36,26 +36,10 @@ def _reproduce_induction(args: argparse.Namespace) -> int:
 
 
 def parse_env_kwargs(items: Sequence[str] | None) -> dict[str, Any]:
-    """``k=v`` pairs → dict; each value parsed as JSON when it parses (numbers, booleans,
-    ``null``, lists → tuples), else kept as a string. No ``eval``."""
-    kwargs: dict[str, Any] = {}
-    for item in items or ():
-        key, sep, text = item.partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise ValueError(f"--env-kwargs entries must be key=value, got {item!r}")
-        try:
-            value = json.loads(text)
-        except json.JSONDecodeError:
-            value = text
-        kwargs[key] = _tuples(value)
-    return kwargs
+    """``--env-kwargs k=v`` pairs → env keyword arguments (JSON values, lists as tuples)."""
+    from pih_gym.config import lists_to_tuples, parse_assignments
 
-
-def _tuples(value: Any) -> Any:
-    if isinstance(value, list):
-        return tuple(_tuples(v) for v in value)
-    return value
+    return {k: lists_to_tuples(v) for k, v in parse_assignments(items, "--env-kwargs").items()}
 
 
 def _evaluate(args: argparse.Namespace) -> int:

@@ -10,9 +10,11 @@ Units are SI and appear in field names (``_m``, ``_s``, ``_rad``, ``_nm``).
 
 from __future__ import annotations
 
+import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 Vector6 = tuple[float, float, float, float, float, float]
 
@@ -276,3 +278,27 @@ def substeps_per_tick(timestep_s: float, sampling_time_s: float) -> int:
             f"sampling_time_s={sampling_time_s}"
         )
     return n
+
+
+def parse_assignments(items: Sequence[str] | None, option: str) -> dict[str, Any]:
+    """Command-line ``key=value`` pairs → dict; each value parsed as JSON when it parses
+    (numbers, booleans, ``null``, lists, objects), else kept as a string. No ``eval``.
+    ``option`` names the command-line option in the error for a malformed pair."""
+    out: dict[str, Any] = {}
+    for item in items or ():
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ValueError(f"{option} entries must be key=value, got {item!r}")
+        try:
+            out[key] = json.loads(text)
+        except json.JSONDecodeError:
+            out[key] = text
+    return out
+
+
+def lists_to_tuples(value: Any) -> Any:
+    """JSON lists (nested too) as tuples, the type the frozen configs use."""
+    if isinstance(value, list):
+        return tuple(lists_to_tuples(v) for v in value)
+    return value

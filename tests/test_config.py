@@ -71,3 +71,15 @@ def test_substeps_follow_from_timestep():
         substeps_per_tick(3e-4, 1e-3)
     with pytest.raises(ValueError, match="does not divide"):
         substeps_per_tick(2e-3, 1e-3)
+
+
+def test_command_line_assignments_parse_json_without_eval():
+    from pih_gym.config import lists_to_tuples, parse_assignments
+
+    parsed = parse_assignments(["friction=0.2", "action_mode=paper", "offset=[1, [2, 3]]",
+                                "flag=true", "code=__import__('os')"], "--env-kwargs")
+    assert parsed == {"friction": 0.2, "action_mode": "paper", "offset": [1, [2, 3]],
+                      "flag": True, "code": "__import__('os')"}
+    assert lists_to_tuples(parsed["offset"]) == (1, (2, 3))
+    with pytest.raises(ValueError, match="--env-kwargs entries must be key=value"):
+        parse_assignments(["friction"], "--env-kwargs")

@@ -25,7 +25,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import inspect
-import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -35,6 +34,7 @@ from typing import Any
 import yaml
 
 from pih_gym import ENV_IDS
+from pih_gym.config import lists_to_tuples, parse_assignments
 
 ALGOS = ("ppo", "sac")
 ZOO_KEYS = ("policy", "n_timesteps", "n_envs", "normalize")
@@ -408,7 +408,7 @@ class TrainConfig:
     def from_dict(cls, data: Mapping[str, Any]) -> TrainConfig:
         names = {f.name for f in dataclasses.fields(cls)}
         values = {k: v for k, v in data.items() if k in names}
-        values["env_kwargs"] = {k: _tuples(v) for k, v in dict(values.get("env_kwargs") or
+        values["env_kwargs"] = {k: lists_to_tuples(v) for k, v in dict(values.get("env_kwargs") or
                                                                {}).items()}
         if "eval_offsets_m" in values:
             values["eval_offsets_m"] = tuple(tuple(float(x) for x in o)
@@ -443,12 +443,6 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _tuples(value: Any) -> Any:
-    if isinstance(value, list):
-        return tuple(_tuples(v) for v in value)
-    return value
-
-
 def resolve_config(algo: str, env_id: str, *, hyperparams_file: str | Path | None = None,
                    overrides: Mapping[str, Any] | None = None,
                    env_kwargs: Mapping[str, Any] | None = None,
@@ -480,16 +474,7 @@ def resolve_config(algo: str, env_id: str, *, hyperparams_file: str | Path | Non
 
 
 def parse_overrides(items: Sequence[str] | None) -> dict[str, Any]:
-    """``key=value`` hyperparameter overrides, each value JSON when it parses (numbers, booleans,
-    ``null``, lists, objects such as ``policy_kwargs={"net_arch": [64, 64]}``), else a string."""
-    out: dict[str, Any] = {}
-    for item in items or ():
-        key, sep, text = item.partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise ValueError(f"--params entries must be key=value, got {item!r}")
-        try:
-            out[key] = json.loads(text)
-        except json.JSONDecodeError:
-            out[key] = text
-    return out
+    """``--params key=value`` hyperparameter overrides, each value JSON when it parses (numbers,
+    booleans, ``null``, lists, objects such as ``policy_kwargs={"net_arch": [64, 64]}``), else a
+    string."""
+    return parse_assignments(items, "--params")
