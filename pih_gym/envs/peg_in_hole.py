@@ -253,11 +253,10 @@ class PegInHoleEnv(gym.Env):
             rand.force_noise_std_n
         noise_t = base.torque_noise_std_nm if rand.force_noise_std_n is None else \
             0.02 * rand.force_noise_std_n
-        plant._noise_std = np.repeat([noise_f, noise_t], 3)
         bias = np.concatenate([base.force_bias_n, base.torque_bias_nm])
         if rand.bias_std_n > 0:
             bias = bias + rng.normal(0.0, rand.bias_std_n, 6) * np.repeat([1.0, 0.02], 3)
-        plant._bias = bias
+        plant.set_sensor_errors(np.repeat([noise_f, noise_t], 3), bias)
 
     def _tip_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Tip pose from the controller's model at the measured joints (what the robot knows)."""

@@ -193,6 +193,18 @@ class Plant:
         self.model.body_quat[self._plate] = quat
         mujoco.mj_kinematics(self.model, self.data)
 
+    def set_sensor_errors(self, noise_std: np.ndarray, bias: np.ndarray) -> None:
+        """Per-channel white-noise std and constant bias of the wrist reading ``[f, τ]`` (6 each;
+        N and N·m) for the episodes to come (the noise generator is the plant's seeded RNG)."""
+        noise_std = np.asarray(noise_std, dtype=float)
+        bias = np.asarray(bias, dtype=float)
+        if noise_std.shape != (6,) or bias.shape != (6,) or not np.all(np.isfinite(noise_std)) \
+                or not np.all(np.isfinite(bias)) or np.any(noise_std < 0):
+            raise ValueError(f"sensor noise std must be 6 values >= 0 and bias 6 finite values, "
+                             f"got {noise_std!r}, {bias!r}")
+        self._noise_std = noise_std
+        self._bias = bias
+
     def set_friction(self, mu: float) -> None:
         """Coulomb friction coefficient of every peg–plate contact pair."""
         if not (np.isfinite(mu) and mu >= 0.0):
