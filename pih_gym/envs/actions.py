@@ -103,6 +103,19 @@ class ActionScaling:
         d = np.asarray(self.diagonal, dtype=float)
         return np.array([self.symmetric_margin * np.sqrt(d[r] * d[c]) for r, c in SYMMETRIC_PAIRS])
 
+    def entry_scales(self) -> np.ndarray:
+        """(6, 6) magnitude of each entry's range: the block range off the diagonal, k_max on
+        it (for scaling an observed K to O(1))."""
+        _, high = self._diagonal_bounds()
+        scale = np.diag(high)
+        ranges = {"translational": self.translational_range, "coupling": self.coupling_range,
+                  "rotational": self.rotational_range}
+        for r in range(6):
+            for c in range(6):
+                if r != c:
+                    scale[r, c] = ranges[_block_of(min(r, c), max(r, c))]
+        return scale
+
     def _off_diagonal_scale(self) -> np.ndarray:
         ranges = {
             "translational": self.translational_range,

@@ -90,7 +90,7 @@ class PegInHoleEnv(gym.Env):
         start = self._nominal_hole + np.array([0.0, 0.0, cfg.start_height_m])
         self._start_q = robot.inverse_kinematics(start, self._start_rotation,
                                                  self.loop.plant.joint_positions())
-        self._k_scale = self._stiffness_scale()
+        self._k_scale = cfg.action.entry_scales()[_UPPER]
         self._viewer = None
         self._approach: VerticalApproach | None = None
         self._reset_episode_state()
@@ -152,7 +152,7 @@ class PegInHoleEnv(gym.Env):
         self._t0 = self.loop.time_s
         self._approach = VerticalApproach(start, self._start_rotation, self._nominal_hole[2],
                                           cfg.command_depth_m, cfg.approach_speed_m_s, 0.0)
-        self._distance = self._distance_to_goal()
+        self._distance = self._distance_to_goal(*self._tip_in_hole())
         return self._observation(), self._info()
 
     def step(self, action: np.ndarray):
@@ -176,11 +176,10 @@ class PegInHoleEnv(gym.Env):
         mean_force = force_sum / max(ticks, 1)
         self._steps += 1
         self._max_force = max(self._max_force, peak_force)
-        depth = self._insertion_depth()
-        lateral = self._lateral_error()
+        depth, lateral = self._tip_in_hole()
         success = depth >= cfg.success_depth_m and lateral < 0.5 * cfg.scene.peg_radius_m
         failure = diverged or mean_force > cfg.max_force_n or lateral > cfg.lost_distance_m
-        distance = self._distance_to_goal()
+        distance = self._distance_to_goal(depth, lateral)
         w = cfg.reward
         terms = {
             "progress": w.progress * (self._distance - distance),
@@ -262,41 +261,19 @@ class PegInHoleEnv(gym.Env):
         """Tip pose from the controller's model at the measured joints (what the robot knows)."""
         return self.loop.controller.tip_pose(self.loop.plant.joint_positions())
 
-    def _insertion_depth(self) -> float:
-        """Depth of the true tip below the true hole's surface, along its axis, when the tip is
-        inside the hole radius (privileged) [m]; 0 otherwise."""
+    def _tip_in_hole(self) -> tuple[float, float]:
+        """(insertion depth, lateral error) of the true tip in the true hole frame (privileged)
+        [m]: the depth below the surface along the hole axis when the tip is inside the hole
+        radius (0 otherwise), and the distance from the axis."""
         tip, _ = self.loop.plant.tip_pose()
         hole, rotation = self.loop.plant.hole_pose()
         local = rotation.T @ (tip - hole)
-        if np.hypot(local[0], local[1]) > self.loop.scene.hole_radius_m:
-            return 0.0
-        return float(max(0.0, -local[2]))
+        lateral = float(np.hypot(local[0], local[1]))
+        depth = 0.0 if lateral > self.loop.scene.hole_radius_m else float(max(0.0, -local[2]))
+        return depth, lateral
 
-    def _lateral_error(self) -> float:
-        tip, _ = self.loop.plant.tip_pose()
-        hole, rotation = self.loop.plant.hole_pose()
-        local = rotation.T @ (tip - hole)
-        return float(np.hypot(local[0], local[1]))
-
-    def _distance_to_goal(self) -> float:
-        remaining = max(0.0, self.config.success_depth_m - self._insertion_depth())
-        return self._lateral_error() + remaining
-
-    def _stiffness_scale(self) -> np.ndarray:
-        a = self.config.action
-        scale = np.empty((6, 6))
-        for r in range(6):
-            for c in range(6):
-                if r == c:
-                    scale[r, c] = a.translational_diagonal[1] if r < 3 else \
-                        a.rotational_diagonal[1]
-                elif c < 3:
-                    scale[r, c] = a.translational_range
-                elif r < 3:
-                    scale[r, c] = a.coupling_range
-                else:
-                    scale[r, c] = a.rotational_range
-        return scale[_UPPER]
+    def _distance_to_goal(self, depth: float, lateral: float) -> float:
+        return lateral + max(0.0, self.config.success_depth_m - depth)
 
     def _observation(self) -> np.ndarray:
         controller = self.loop.controller
@@ -319,10 +296,11 @@ class PegInHoleEnv(gym.Env):
 
     def _info(self) -> dict[str, Any]:
         k = self.loop.controller.stiffness
+        depth, lateral = self._tip_in_hole()
         return {
             "is_success": bool(self._succeeded),
-            "insertion_depth_m": self._insertion_depth(),
-            "lateral_error_m": self._lateral_error(),
+            "insertion_depth_m": depth,
+            "lateral_error_m": lateral,
             "hole_offset_m": self._hole_offset.copy(),
             "friction": self._friction,
             "clearance_m": self.loop.scene.clearance_m,
