@@ -29,7 +29,7 @@ SHORT = {"max_episode_s": 1.0, "max_episode_steps": 20}
 ACTION_SIZES = {"offdiag": 15, "paper": 2, "offdiag+diag": 21, "symmetric": 2}
 INFO_KEYS = ("is_success", "insertion_depth_m", "lateral_error_m", "hole_offset_m", "friction",
              "stiffness", "stiffness_eigenvalues", "max_force_n", "sim_time_s",
-             "insertion_time_s", "hunting_width_m", "diverged")
+             "insertion_time_s", "hunting_width_m", "diverged", "mujoco_warnings")
 
 
 def _make(env_id: str = ENV_ID, **kwargs) -> gym.Env:
@@ -569,4 +569,51 @@ def test_a_diverging_simulation_ends_the_episode_with_a_flag(monkeypatch):
     assert not info["diverged"] and np.all(np.isfinite(obs))
     obs, _, terminated, _, info = env.step(np.zeros(15, np.float32))
     assert not info["diverged"] and not terminated
+    env.close()
+
+
+def test_a_real_blow_up_ends_the_episode_with_a_flag_and_the_next_reset_is_clean():
+    """Physics really diverging (no patching): a 200 ms physics and control step, almost no
+    admittance damping and off-diagonals of 1e6 — the joints spin past 100 rad/s within a few
+    steps. The episode ends terminated with info["diverged"], finite observation and reward, the
+    warnings MuJoCo raised in info; a reset with the same env is clean."""
+    from pih_gym.config import AdmittanceConfig, ControllerConfig, SceneConfig
+    from pih_gym.envs.actions import ActionScaling
+    from pih_gym.envs.config import PegInHoleConfig
+    from pih_gym.envs.peg_in_hole import PegInHoleEnv
+
+    ts = 0.2
+    config = PegInHoleConfig(
+        scene=SceneConfig(friction=0.1, timestep_s=ts),
+        controller=ControllerConfig(sampling_time_s=ts, tare_ticks=1,
+                                    admittance=AdmittanceConfig(damping=(1e-3,) * 6)),
+        action=ActionScaling(translational_range=1e6, coupling_range=1e6, rotational_range=1e5),
+        control_steps_per_action=1, max_episode_s=50 * ts, max_force_n=1e12,
+        lost_distance_m=100.0)
+    env = PegInHoleEnv(config)
+    env.reset(seed=0)
+    for i in range(50):
+        action = np.full(env.action_space.shape, 1.0 if i % 2 else -1.0, np.float32)
+        obs, reward, terminated, truncated, info = env.step(action)
+        assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+        assert isinstance(info["mujoco_warnings"], dict)
+        if terminated or truncated:
+            break
+    assert terminated and not truncated and info["diverged"] and info["failure"]
+    assert np.all(np.isfinite(env.loop.plant.data.qpos))
+    obs, info = env.reset(seed=1)
+    assert not info["diverged"] and info["mujoco_warnings"] == {} and np.all(np.isfinite(obs))
+    _, _, terminated, _, info = env.step(np.zeros(env.action_space.shape, np.float32))
+    assert not info["diverged"]
+    env.close()
+
+
+def test_extreme_action_ranges_make_an_ill_conditioned_k_without_failing_the_step():
+    """Off-diagonal ranges of 1e7 make K too ill-conditioned to invert: the step still works and
+    reports an infinite hunting width (it crashed in np.linalg before)."""
+    env = gym.make(ENV_ID, translational_range=1e7, coupling_range=1e7, rotational_range=1e6,
+                   max_episode_s=1.0, max_episode_steps=20)
+    env.reset(seed=0)
+    obs, _, _, _, info = env.step(np.ones(15, np.float32))
+    assert info["hunting_width_m"] == float("inf") and np.all(np.isfinite(obs))
     env.close()

@@ -23,6 +23,7 @@ depth to the success depth), ``success``, ``force`` (measured peak above a thres
 Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured
 force, averaged over the agent step, above ``max_force_n``; physics divergence —
 ``info["diverged"]`` —; or the tip farther than ``lost_distance_m`` from the hole axis).
+Every MuJoCo warning of the episode is counted in ``info["mujoco_warnings"]`` (empty if none).
 Truncation at ``max_episode_s``, by the env itself and by the registered ``TimeLimit`` for the
 default config (pass ``max_episode_steps`` to ``gymnasium.make`` when changing the episode
 length or the agent rate).
@@ -294,6 +295,15 @@ class PegInHoleEnv(gym.Env):
         obs = np.nan_to_num(obs, nan=0.0, posinf=OBS_CLIP, neginf=-OBS_CLIP)
         return np.clip(obs, -OBS_CLIP, OBS_CLIP).astype(np.float32)
 
+    def _hunting_width_m(self, k: np.ndarray) -> float:
+        """Sec. II-E hunting width of K [m]; inf when K is too ill-conditioned to invert (an
+        action scaling with extreme off-diagonal ranges), instead of failing the step."""
+        try:
+            return st.hunting_width_m(k, self.config.hunting_force_error_n,
+                                      self.config.scene.peg_radius_m)
+        except ValueError:
+            return float("inf")
+
     def _info(self) -> dict[str, Any]:
         k = self.loop.controller.stiffness
         depth, lateral = self._tip_in_hole()
@@ -309,10 +319,9 @@ class PegInHoleEnv(gym.Env):
             "max_force_n": self._max_force,
             "sim_time_s": self.loop.time_s - self._t0,
             "insertion_time_s": self._success_time,
-            "hunting_width_m": st.hunting_width_m(
-                k, self.config.hunting_force_error_n, self.config.scene.peg_radius_m
-            ),
+            "hunting_width_m": self._hunting_width_m(k),
             "diverged": bool(self._diverged),
+            "mujoco_warnings": self.loop.plant.warning_counts(),
         }
 
 

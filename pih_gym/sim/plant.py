@@ -32,6 +32,12 @@ from pih_gym.sim.scene import (
     build_scene_spec,
 )
 
+#: MuJoCo's warning kinds by index into ``MjData.warning``, named without the ``mjWARN_``
+#: prefix, lower case (``badqacc``, ``contactfull``, ...).
+WARNING_NAMES: dict[int, str] = {
+    int(getattr(mujoco.mjtWarning, name)): name.removeprefix("mjWARN_").lower()
+    for name in dir(mujoco.mjtWarning) if name.startswith("mjWARN_")
+}
 #: Joint speed [rad/s] above which the simulation is declared diverged.
 DIVERGED_JOINT_SPEED_RAD_S = 100.0
 
@@ -172,6 +178,12 @@ class Plant:
             mujoco.mj_forward(self.model, self.data)
             return False
         return True
+
+    def warning_counts(self) -> dict[str, int]:
+        """MuJoCo's warnings since the last :meth:`reset` (instability, full contact or
+        constraint buffers, bad inertia...): count by name, only the kinds that occurred."""
+        return {name: int(self.data.warning[index].number)
+                for index, name in WARNING_NAMES.items() if self.data.warning[index].number}
 
     def set_hole(
         self,
