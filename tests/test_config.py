@@ -83,3 +83,67 @@ def test_command_line_assignments_parse_json_without_eval():
     assert lists_to_tuples(parsed["offset"]) == (1, (2, 3))
     with pytest.raises(ValueError, match="--env-kwargs entries must be key=value"):
         parse_assignments(["friction"], "--env-kwargs")
+
+
+# The env's flat keyword options (``gymnasium.make`` kwargs → nested configs): each bad value
+# raises at construction with a message naming the option (or its nested field) and the value.
+ENV_BAD = [
+    ("diagonal", (500.0, 500.0, 0.0, 50.0, 50.0, 50.0), "diagonal"),   # non-positive stiffness
+    ("diagonal", (500.0, 500.0, math.nan, 50.0, 50.0, 50.0), "diagonal"),
+    ("clearance_m", -1e-6, "clearance_m"),                              # peg larger than hole
+    ("clearance_m", math.nan, "clearance_m"),
+    ("peg_diameter_m", -0.02, "peg_diameter_m"),
+    ("timestep_s", 3e-4, "timestep_s"),                                 # does not divide Ts
+    ("timestep_s", 2e-3, "timestep_s"),
+    ("sampling_time_s", 0.0, "sampling_time_s"),
+    ("action_mode", "full", "mode"),
+    ("hole_depth_m", 0.005, "hole_depth_m"),                            # shorter than success
+    ("success_depth_m", 0.5, "success_depth_m"),
+    ("friction", math.nan, "friction"),
+    ("friction", -0.1, "friction"),
+    ("max_episode_s", 0.0, "max_episode_s"),
+    ("max_episode_s", 0.01, "max_episode_s"),                           # < one agent step
+    ("control_steps_per_action", 0, "control_steps_per_action"),
+    ("control_steps_per_action", 2.5, "control_steps_per_action"),
+    ("approach_speed_m_s", -0.005, "approach_speed_m_s"),
+    ("start_height_m", math.nan, "start_height_m"),
+    ("max_force_n", 0.0, "max_force_n"),
+    ("lost_distance_m", -1.0, "lost_distance_m"),
+    ("reward_progress", math.nan, "progress"),
+    ("reward_force", -1.0, "force"),
+    ("hole_offset_half_range_m", math.inf, "hole_offset_half_range_m"),
+    ("friction_range", (0.3, 0.1), "friction_range"),
+    ("friction_range", (math.nan, 0.1), "friction_range"),
+    ("clearance_range_m", (-1e-6, 1e-5), "clearance_range_m"),
+    ("hole_tilt_std_rad", math.nan, "hole_tilt_std_rad"),
+    ("bias_std_n", -1.0, "bias_std_n"),
+    ("force_noise_std_n", -0.1, "force_noise_std_n"),
+    ("coupling_range", 0.0, "coupling_range"),
+    ("translational_range", math.nan, "translational_range"),
+    ("symmetric_margin", 1.0, "symmetric_margin"),
+    ("translational_diagonal", (200.0, 100.0), "translational_diagonal"),
+    ("observe_velocity", "yes", "observe_velocity"),
+]
+
+
+@pytest.mark.parametrize(("option", "value", "field"), ENV_BAD,
+                         ids=[f"{o}={v!r}" for o, v, _ in ENV_BAD])
+def test_bad_env_option_raises_naming_field_and_value(option, value, field):
+    from pih_gym.envs.config import PegInHoleConfig
+
+    with pytest.raises(ValueError) as error:
+        PegInHoleConfig.from_kwargs(**{option: value})
+    message = str(error.value)
+    assert field in message
+    shown = [value, *value] if isinstance(value, tuple) else [value]  # a pair may name one end
+    assert any(repr(v) in message for v in shown), message
+
+
+def test_unknown_grid_and_unknown_option_are_named():
+    from pih_gym.envs.config import PegInHoleConfig
+    from pih_gym.evaluation import grid_locations
+
+    with pytest.raises(ValueError, match=r"'papr'.*dense.*paper"):
+        grid_locations("papr")
+    with pytest.raises(ValueError, match="frictoin"):
+        PegInHoleConfig.from_kwargs(frictoin=0.2)

@@ -136,8 +136,11 @@ class PegInHoleConfig:
             _check(name, getattr(self, name), positive=True)
         _check("hunting_force_error_n", self.hunting_force_error_n, nonneg=True)
         if self.success_depth_m >= self.scene.hole_depth_m:
-            raise ValueError(f"success_depth_m={self.success_depth_m} must be smaller than the "
-                             f"hole depth {self.scene.hole_depth_m}")
+            raise ValueError(f"success_depth_m={self.success_depth_m} must be smaller than "
+                             f"hole_depth_m={self.scene.hole_depth_m}")
+        for name in ("observe_velocity", "observe_stiffness"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if self.max_episode_steps < 1:
             raise ValueError(f"max_episode_s={self.max_episode_s} is shorter than one agent step")
 

@@ -1,0 +1,216 @@
+"""Soak test: many episodes of random actions across both pegs and every action mode.
+
+``python -m pih_gym.soak --episodes 10000 --out soak.json`` (or ``pih-gym soak``) cycles through
+one long-lived env per (env id, action mode) — 2 pegs × 4 modes — resetting each again and again,
+and drives it with random actions: uniform in [-1.5, 1.5] (out of range on purpose: clipped),
+with one episode in four held at a corner of the action box (every entry ±1) — the extremes of
+every mode. It reports
+
+* ``crashes``: exceptions out of ``reset``/``step`` (must be 0; the traceback of the first few is
+  kept, and the env is rebuilt so the soak goes on),
+* ``nan_observations``: observations with a NaN or inf, or outside the observation space (0),
+* ``divergences``: episodes that ended with ``info["diverged"]`` (allowed; they are counted),
+* MuJoCo warnings summed over all episodes, terminations by kind,
+* resident memory at the start (after the envs are built and one episode ran in each) and at
+  the end, and its growth (target < 50 MB).
+
+Episodes are short (``max_episode_s``, default 0.75 s = 15 agent steps: the peg lands on the plate
+after ~0.4 s, so each episode has contact) so that 10,000 of them fit in well under an hour.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import time
+import traceback
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ENV_IDS = ("pih_gym/PegInHole-v0", "pih_gym/PegInHole30-v0")
+
+
+@dataclass
+class SoakReport:
+    """What a soak run counted. ``rss_*`` in MB (resident set size, from /proc)."""
+
+    episodes: int = 0
+    agent_steps: int = 0
+    crashes: int = 0
+    nan_observations: int = 0
+    divergences: int = 0
+    successes: int = 0
+    failures: int = 0
+    truncations: int = 0
+    mujoco_warnings: dict[str, int] = field(default_factory=dict)
+    episodes_per_case: dict[str, int] = field(default_factory=dict)
+    rss_start_mb: float = 0.0
+    rss_end_mb: float = 0.0
+    wall_s: float = 0.0
+    crash_tracebacks: list[str] = field(default_factory=list)
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def rss_growth_mb(self) -> float:
+        return self.rss_end_mb - self.rss_start_mb
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**dataclasses.asdict(self), "rss_growth_mb": self.rss_growth_mb}
+
+    def table(self) -> str:
+        rows = [
+            ("episodes", self.episodes), ("agent steps", self.agent_steps),
+            ("crashes", self.crashes), ("NaN / out-of-bounds observations", self.nan_observations),
+            ("divergences", self.divergences), ("successes", self.successes),
+            ("failures", self.failures), ("truncations", self.truncations),
+            ("MuJoCo warnings", json.dumps(self.mujoco_warnings) or "{}"),
+            ("RSS start / end [MB]", f"{self.rss_start_mb:.1f} / {self.rss_end_mb:.1f}"),
+            ("RSS growth [MB]", f"{self.rss_growth_mb:+.1f}"),
+            ("wall time [s]", f"{self.wall_s:.0f}"),
+        ]
+        width = max(len(name) for name, _ in rows)
+        return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
+
+
+def resident_memory_mb() -> float:
+    """This process's current resident set size [MB] (Linux /proc; peak RSS elsewhere)."""
+    try:
+        with open("/proc/self/statm") as handle:
+            pages = int(handle.read().split()[1])
+        import os
+
+        return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except (OSError, ValueError, IndexError):
+        import resource
+
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def _make_env(env_id: str, mode: str, max_episode_s: float):
+    import gymnasium as gym
+
+    import pih_gym  # noqa: F401  (registers the ids)
+
+    steps = round(max_episode_s / 0.05)
+    return gym.make(env_id, action_mode=mode, max_episode_s=max_episode_s,
+                    max_episode_steps=steps)
+
+
+def _random_action(rng: np.random.Generator, size: int, corner: bool) -> np.ndarray:
+    if corner:
+        return rng.choice([-1.0, 1.0], size=size).astype(np.float32)
+    return rng.uniform(-1.5, 1.5, size=size).astype(np.float32)
+
+
+def soak(
+    episodes: int,
+    *,
+    seed: int = 0,
+    max_episode_s: float = 0.75,
+    env_ids: tuple[str, ...] = ENV_IDS,
+    modes: tuple[str, ...] | None = None,
+    progress_every: int = 0,
+) -> SoakReport:
+    """Run ``episodes`` random-action episodes round-robin over (env id, action mode)."""
+    from pih_gym.envs.actions import ACTION_MODES
+
+    if not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"episodes must be an integer >= 1, got {episodes!r}")
+    if not max_episode_s >= 0.05:
+        raise ValueError(f"max_episode_s must be >= one agent step (0.05 s), got {max_episode_s!r}")
+    modes = tuple(modes or ACTION_MODES)
+    unknown = [m for m in modes if m not in ACTION_MODES]
+    if unknown:
+        raise ValueError(f"unknown action mode(s) {unknown}; choose from {ACTION_MODES}")
+    cases = [(env_id, mode) for env_id in env_ids for mode in modes]
+    rng = np.random.default_rng(seed)
+    report = SoakReport(settings={"episodes": episodes, "seed": seed,
+                                  "max_episode_s": max_episode_s, "cases": cases})
+    warnings: Counter[str] = Counter()
+    per_case: Counter[str] = Counter()
+    envs = {case: _make_env(*case, max_episode_s) for case in cases}
+    start = time.perf_counter()
+    for index in range(episodes):
+        case = cases[index % len(cases)]
+        env = envs[case]
+        corner = index % 4 == 3
+        try:
+            obs, info = env.reset(seed=int(rng.integers(2**31)))
+            report.nan_observations += _bad_observation(env, obs)
+            done = False
+            while not done:
+                action = _random_action(rng, env.action_space.shape[0], corner)
+                obs, _, terminated, truncated, info = env.step(action)
+                report.agent_steps += 1
+                report.nan_observations += _bad_observation(env, obs)
+                done = terminated or truncated
+            report.successes += bool(info["is_success"])
+            report.failures += bool(info.get("failure", False))
+            report.truncations += bool(truncated and not terminated)
+            report.divergences += bool(info["diverged"])
+            warnings.update(info["mujoco_warnings"])
+        except Exception:  # a soak counts every crash and goes on
+            report.crashes += 1
+            if len(report.crash_tracebacks) < 5:
+                report.crash_tracebacks.append(f"{case}: {traceback.format_exc()}")
+            env.close()
+            envs[case] = _make_env(*case, max_episode_s)
+        report.episodes += 1
+        per_case[f"{case[0]} {case[1]}"] += 1
+        if index + 1 == len(cases):  # every env built and run once: the memory baseline
+            report.rss_start_mb = resident_memory_mb()
+        if progress_every and (index + 1) % progress_every == 0:
+            rate = (index + 1) / (time.perf_counter() - start)
+            print(f"{index + 1}/{episodes} episodes ({rate:.1f}/s), crashes {report.crashes}, "
+                  f"NaN {report.nan_observations}, divergences {report.divergences}, "
+                  f"RSS {resident_memory_mb():.0f} MB", flush=True)
+    if report.rss_start_mb == 0.0:
+        report.rss_start_mb = resident_memory_mb()
+    report.rss_end_mb = resident_memory_mb()
+    report.wall_s = time.perf_counter() - start
+    report.mujoco_warnings = dict(warnings)
+    report.episodes_per_case = dict(per_case)
+    for env in envs.values():
+        env.close()
+    return report
+
+
+def _bad_observation(env, obs: np.ndarray) -> int:
+    return int(not (np.all(np.isfinite(obs)) and env.observation_space.contains(obs)))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m pih_gym.soak", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--episodes", type=int, default=10_000)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--max-episode-s", type=float, default=0.75)
+    parser.add_argument("--progress-every", type=int, default=500)
+    parser.add_argument("--out", type=Path, help="write the report as JSON here")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Soak from parsed arguments; exit status 1 if anything crashed or a NaN was seen."""
+    report = soak(args.episodes, seed=args.seed, max_episode_s=args.max_episode_s,
+                  progress_every=args.progress_every)
+    print(report.table())
+    for text in report.crash_tracebacks:
+        print(text)
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(report.to_dict(), indent=1) + "\n")
+    return int(report.crashes > 0 or report.nan_observations > 0)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
