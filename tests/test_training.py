@@ -495,6 +495,58 @@ def test_sigkill_during_checkpoint_writes_never_breaks_the_newest_checkpoint(tmp
         assert (root / ckpt.LATEST_FILE).read_text().strip().startswith("step_")
 
 
+def test_a_training_run_killed_at_a_random_moment_resumes_losing_at_most_a_checkpoint(
+        tmp_path, tiny_yaml):
+    """SIGKILL a real ``pih-gym train`` (SAC, checkpoints every 40 steps) at a random moment
+    after its checkpoint at step 80: every checkpoint left is complete and loads, the newest is at
+    most two checkpoint periods behind the steps the run had logged (one if the kill missed a
+    write), and --resume starts exactly there and finishes the budget."""
+    from stable_baselines3.common.save_util import load_from_pkl
+
+    run_dir = tmp_path / "killed"
+    freq = 40
+    command = [sys.executable, "-m", "pih_gym.cli", "train", "--algo", "sac", "--env", V0,
+               "--env-kwargs", "max_episode_s=0.5", "--hyperparams", str(tiny_yaml["sac"]),
+               "--total-timesteps", "100000", "--checkpoint-freq", str(freq),
+               "--eval-freq", "0", "--quiet", "--out", str(run_dir)]
+    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    root = run_dir / ckpt.CHECKPOINTS_DIR
+    deadline = time.monotonic() + 240
+    def newest_step() -> int:
+        return max((int(p.name.removeprefix("step_")) for p in root.glob("step_*")
+                    if p.name.removeprefix("step_").isdigit()), default=-1)
+
+    while newest_step() < 2 * freq and proc.poll() is None:
+        assert time.monotonic() < deadline, "no second checkpoint within 240 s"
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.stderr.read().decode()
+    time.sleep(random.Random(11).uniform(0.0, 1.5))
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    proc.stderr.close()
+    assert proc.returncode == -signal.SIGKILL
+
+    complete = [ckpt.read_checkpoint(p) for p in root.glob("step_*")]
+    assert complete and all(complete), "a partial checkpoint directory"
+    newest = ckpt.CheckpointManager(run_dir, keep=2).newest()
+    assert newest is not None and newest.step % freq == 0 and newest.step >= 2 * freq
+    for checkpoint in complete:
+        model = algo_class("sac").load(str(checkpoint.model_path), device="cpu")
+        assert model.num_timesteps == checkpoint.step
+        assert load_from_pkl(checkpoint.replay_buffer_path).size() == checkpoint.step
+    logged = sum(int(line.split(",")[1]) for path in run_dir.glob("logs/run_1/*.monitor.csv")
+                 for line in path.read_text().splitlines()[2:] if line)
+    assert logged - newest.step <= 2 * freq, (logged, newest.step)
+
+    budget = newest.step + 48
+    assert main(["train", "--resume", str(run_dir), "--total-timesteps", str(budget),
+                 "--quiet"]) == 0
+    invocations = json.loads((run_dir / "command.json").read_text())["invocations"]
+    assert invocations[-1]["start_timesteps"] == newest.step
+    model, _ = load_trained(run_dir)
+    assert model.num_timesteps == budget
+
+
 # ----------------------------------------------------------------------------- CLI
 def test_cli_keeps_its_sub_commands_and_new_runs_need_algo_env_out(tmp_path, capsys):
     parser = build_parser()
