@@ -221,6 +221,27 @@ def test_reward_is_sum_of_its_terms_under_random_actions():
         assert info["reward_time"] == -w.time
         assert info["reward_force"] <= 0.0
         assert info["reward_success"] == 0.0
+        assert info["reward_failure"] == (-w.failure if info["failure"] else 0.0)
+    env.close()
+
+
+def test_failure_costs_its_weight_once():
+    """A huge cross term drives the peg into the plate: the step-mean force limit ends the
+    episode with the failure term paid once."""
+    env = _make(reward_failure=7.0, coupling_range=5e4)
+    env.reset(seed=0, options={"hole_offset": (0.004, 0.0)})
+    action = np.zeros(15, np.float32)
+    action[2] = 1.0  # k_{x z} at +1000 N/m: pushes sideways as the command goes down
+    action[[3, 4, 5, 6, 7, 8]] = 1.0
+    infos = []
+    for _ in range(60):
+        *_, terminated, truncated, info = env.step(action)
+        infos.append(info)
+        if terminated or truncated:
+            break
+    assert terminated and infos[-1]["failure"] and not infos[-1]["is_success"]
+    assert infos[-1]["reward_failure"] == -7.0
+    assert all(i["reward_failure"] == 0.0 for i in infos[:-1])
     env.close()
 
 

@@ -37,6 +37,10 @@ class RewardConfig:
     force_threshold_n: float = 30.0
     time: float = 0.01
     """Per agent step (a constant cost of time)."""
+    failure: float = 10.0
+    """Once, when the episode ends in failure (force limit, divergence, tip lost). Without it
+    ending an episode early is a way out of the time and force costs: PPO trained without it
+    learned to fail within ~1.6 s (training/README.md)."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -18,7 +18,8 @@ Observation (float32, clipped to ±10), index by index — all of it what a real
 
 Reward = Σ weight × term (:class:`~pih_gym.envs.config.RewardConfig`), each term in
 ``info["reward_<term>"]``: ``progress`` (privileged: decrease of lateral error + remaining
-depth to the success depth), ``success``, ``force`` (measured peak above a threshold), ``time``.
+depth to the success depth), ``success``, ``force`` (measured peak above a threshold), ``time``,
+``failure`` (once, when the episode ends in failure).
 
 Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured
 force, averaged over the agent step, above ``max_force_n``; physics divergence —
@@ -48,7 +49,7 @@ _WRENCH_SCALE = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
 _POSE_SCALE = np.array([0.01, 0.01, 0.01, 0.05, 0.05, 0.05])
 _TWIST_SCALE = np.array([0.05, 0.05, 0.05, 0.5, 0.5, 0.5])
 _UPPER = np.triu_indices(6)
-REWARD_TERMS = ("progress", "success", "force", "time")
+REWARD_TERMS = ("progress", "success", "force", "time", "failure")
 
 
 class PegInHoleEnv(gym.Env):
@@ -187,6 +188,7 @@ class PegInHoleEnv(gym.Env):
             "success": w.success * float(success and not self._succeeded),
             "force": -w.force * max(0.0, peak_force - w.force_threshold_n),
             "time": -w.time,
+            "failure": -w.failure * float(failure and not success),
         }
         self._distance = distance
         self._succeeded = self._succeeded or success
