@@ -48,9 +48,13 @@ def _evaluate(args: argparse.Namespace) -> int:
 
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     out = Path(args.out)
+    if args.address is not None and not args.ray:
+        raise ValueError(f"--address {args.address} needs --ray")
+    backend = "ray" if args.ray else "processes"
+    workers = args.workers if args.workers is not None else (0 if args.ray else 1)
     results = evaluate(args.policy, pegs=args.peg, grid=args.grid, trials=args.trials,
-                       seed=args.seed, env_kwargs=env_kwargs, workers=args.workers,
-                       progress=not args.quiet)
+                       seed=args.seed, env_kwargs=env_kwargs, workers=workers,
+                       progress=not args.quiet, backend=backend, ray_address=args.address)
     paths = write_outputs(results, out, title=f"Evaluation on the {args.grid} grid, "
                                               f"{args.trials} trials per location")
     command = {
@@ -61,7 +65,9 @@ def _evaluate(args: argparse.Namespace) -> int:
         "grid": args.grid,
         "trials": args.trials,
         "seed": args.seed,
-        "workers": args.workers,
+        "workers": workers,
+        "backend": backend,
+        "ray_address": args.address,
         "env_kwargs": env_kwargs,
         "configs": _resolved_configs(args.policy, args.peg, env_kwargs),
     }
@@ -133,6 +139,45 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from pih_gym.sweep.runner import SUMMARY_MARKDOWN, run_sweep
+    from pih_gym.sweep.spec import load_sweep
+
+    if args.address is not None and args.num_cpus is not None:
+        raise ValueError("--num-cpus sizes the local Ray instance; with --address the cluster's "
+                         "nodes declare their CPUs (ray start --num-cpus)")
+    spec = load_sweep(args.sweep_file)
+    outcome = run_sweep(spec, args.out, address=args.address, num_cpus=args.num_cpus,
+                        argv=list(sys.argv), verbose=0 if args.quiet else 1)
+    print((outcome.sweep_dir / SUMMARY_MARKDOWN).read_text(), end="")
+    counts = ", ".join(f"{n} {s}" for s, n in outcome.counts().items() if n)
+    print(f"\nsweep {spec.name}: {counts}; summary in {outcome.sweep_dir}/sweep_summary.json")
+    return 0 if outcome.ok else 1
+
+
+def _sweep_report(args: argparse.Namespace) -> int:
+    from pih_gym.sweep.report import write_report
+
+    paths = write_report(args.sweep_dir, args.out, baselines=not args.no_baselines)
+    print(paths["markdown"].read_text(), end="")
+    print(f"\nwrote {', '.join(str(p) for p in paths.values())}")
+    return 0
+
+
+def _with_ray_hint(func: Any) -> Any:
+    """A sub-command that may need Ray: without it, exit 2 with the install hint."""
+    def run(args: argparse.Namespace) -> int:
+        from pih_gym.sweep.cluster import RayUnavailableError
+
+        try:
+            return func(args)
+        except RayUnavailableError as exc:
+            print(f"pih-gym: error: {exc}", file=sys.stderr)
+            return 2
+
+    return run
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pih-gym", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -167,13 +212,21 @@ def build_parser() -> argparse.ArgumentParser:
                             help="paper: {-5,0,5}^2 mm; dense: 11x11 over ±8 mm")
     evaluation.add_argument("--trials", type=int, default=5, help="episodes per location")
     evaluation.add_argument("--seed", type=int, default=0, help="base seed of the episodes")
-    evaluation.add_argument("--workers", type=int, default=1, help="parallel processes")
+    evaluation.add_argument("--workers", type=int, default=None,
+                            help="parallel processes (default 1); with --ray: Ray actors "
+                                 "(default: one per CPU of the cluster)")
+    evaluation.add_argument("--ray", action="store_true",
+                            help="run the episodes on Ray actors (same seeds, same rows as a "
+                                 "serial run; needs pih-gym[sweep])")
+    evaluation.add_argument("--address", default=None, metavar="ADDR",
+                            help="with --ray: join the Ray cluster at ADDR (e.g. HEAD:6379) "
+                                 "instead of starting a local instance")
     evaluation.add_argument("--out", required=True, help="output directory")
     evaluation.add_argument("--env-kwargs", nargs="+", default=None, metavar="KEY=VALUE",
                             help="env config overrides, values as JSON when they parse "
                                  "(e.g. friction=0.2 friction_range=[0.05,0.3])")
     evaluation.add_argument("--quiet", action="store_true", help="no progress line")
-    evaluation.set_defaults(func=_evaluate)
+    evaluation.set_defaults(func=_with_ray_hint(_evaluate))
 
     import pih_gym
 
@@ -211,6 +264,34 @@ def build_parser() -> argparse.ArgumentParser:
     trainer.add_argument("--out", default=None, metavar="RUN_DIR", help="run directory")
     trainer.add_argument("--quiet", action="store_true", help="no progress bar, no log table")
     trainer.set_defaults(func=_train)
+
+    sweep = sub.add_parser(
+        "sweep",
+        help="trials of a sweep file (algorithms x envs x hyperparameters x seeds) on Ray Tune: "
+             "one training run each, evaluated; resumable (docs/sweeps.md)",
+    )
+    sweep.add_argument("sweep_file", metavar="SWEEP.yaml", help="the sweep file")
+    sweep.add_argument("--out", required=True, metavar="DIR",
+                       help="sweep directory: one run directory per trial, the summary (with "
+                            "--address: shared by every node at the same path)")
+    sweep.add_argument("--address", default=None, metavar="ADDR",
+                       help="join the Ray cluster at ADDR (e.g. HEAD:6379); default: a local "
+                            "Ray instance on this machine")
+    sweep.add_argument("--num-cpus", type=int, default=None,
+                       help="CPUs of the local Ray instance (default: all of this machine's)")
+    sweep.add_argument("--quiet", action="store_true", help="no Tune progress table")
+    sweep.set_defaults(func=_with_ray_hint(_sweep))
+
+    report = sub.add_parser(
+        "sweep-report",
+        help="a sweep's table (mean ± 95%% CI over seeds of success rate and insertion time) "
+             "and learning curves with seed bands; no Ray needed",
+    )
+    report.add_argument("sweep_dir", metavar="DIR", help="the sweep's --out directory")
+    report.add_argument("--out", default=None, help="output directory (default DIR/report)")
+    report.add_argument("--no-baselines", action="store_true",
+                        help="leave the baselines' rows out")
+    report.set_defaults(func=_sweep_report)
 
     bench = sub.add_parser(
         "bench", help="tick cost against bare physics, controller breakdown, env throughput")

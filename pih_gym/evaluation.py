@@ -33,7 +33,8 @@ from typing import Any
 import numpy as np
 
 __all__ = [
-    "CSV_COLUMNS", "GRIDS", "PEG_ENV_IDS", "EpisodeResult", "episode_seed", "evaluate",
+    "CSV_COLUMNS", "GRIDS", "PEG_ENV_IDS", "EpisodeResult", "check_policies", "episode_seed",
+    "evaluate",
     "grid_locations", "make_env", "policy_label", "read_results_csv", "run_episode",
     "summary_markdown", "summary_tables", "write_outputs", "write_results_csv",
 ]
@@ -43,6 +44,9 @@ PEG_ENV_IDS: dict[int, str] = {20: "pih_gym/PegInHole-v0", 30: "pih_gym/PegInHol
 
 CSV_COLUMNS = ("policy", "peg_mm", "dx_mm", "dy_mm", "trial", "seed", "success",
                "insertion_time_s", "max_force_n", "final_lateral_error_mm")
+
+BACKENDS = ("processes", "ray")
+"""Where :func:`evaluate` runs episodes: local processes, or Ray actors."""
 
 DEFAULT_RECORD_LOCATION_MM = (-5.0, -5.0)
 """Location whose first trial is recorded as a time series (Fig. exp_res)."""
@@ -294,6 +298,40 @@ def _run_in_worker(task: _Task) -> EpisodeResult:
     return _WORKER.run(task)
 
 
+class _RayRunner:
+    """A Ray actor's state: one :class:`_Runner` (envs and policies built on first use)."""
+
+    def __init__(self, env_kwargs: dict[str, Any], single_thread_torch: bool) -> None:
+        _init_worker(env_kwargs, single_thread_torch)
+
+    def run(self, task: _Task) -> EpisodeResult:
+        return _run_in_worker(task)
+
+
+def _run_on_ray(tasks: Sequence[_Task], env_kwargs: dict[str, Any], single_thread_torch: bool,
+                actors: int, address: str | None, bar: _Progress) -> list[EpisodeResult]:
+    """The tasks on ``actors`` Ray actors (0: one per cluster CPU), each fed one task at a
+    time (``ray.util.ActorPool``); results in completion order."""
+    from pih_gym.sweep.cluster import cluster_cpus, ray_session
+
+    with ray_session(address) as ray:
+        from ray.util import ActorPool
+
+        count = min(actors or cluster_cpus(ray), len(tasks))
+        remote = ray.remote(num_cpus=1)(_RayRunner)
+        handles = [remote.remote(env_kwargs, single_thread_torch) for _ in range(count)]
+        results: list[EpisodeResult] = []
+        try:
+            pool = ActorPool(handles)
+            for result in pool.map_unordered(lambda actor, task: actor.run.remote(task), tasks):
+                results.append(result)
+                bar.update(result)
+        finally:
+            for handle in handles:
+                ray.kill(handle)
+    return results
+
+
 class _Progress:
     """A one-line progress report on stderr."""
 
@@ -341,6 +379,8 @@ def evaluate(
     progress: bool = True,
     locations: Sequence[tuple[float, float]] | None = None,
     record_location: tuple[float, float] | None = DEFAULT_RECORD_LOCATION_MM,
+    backend: str = "processes",
+    ray_address: str | None = None,
 ) -> list[EpisodeResult]:
     """Run every policy on every peg at every location of the grid, ``trials`` times.
 
@@ -353,11 +393,18 @@ def evaluate(
         seed: base of the per-episode seeds (:func:`episode_seed`).
         env_kwargs: env keyword overrides for every policy (on top of each policy's action
             mode; an ``action_mode`` here overrides it).
-        workers: processes (spawned; each builds its own envs); 1 runs in this process.
+        workers: with ``backend="processes"``: processes (spawned; each builds its own envs), 1
+            runs in this process; with ``backend="ray"``: Ray actors (each one CPU, its own
+            envs), where 0 means one per CPU of the cluster.
         progress: one-line progress on stderr.
         locations: explicit hole errors ``(dx_mm, dy_mm)`` instead of the grid.
         record_location: the location whose first trial records a time series (``trace``);
             when it is not among the locations, the largest offset is recorded; None: none.
+        backend: ``"processes"`` (local) or ``"ray"``: the same episodes (same seeds) on Ray
+            actors, of a local instance or of the cluster at ``ray_address``
+            (:func:`pih_gym.sweep.cluster.ray_session`; needs ``pih-gym[sweep]``). Model files
+            must exist at the same path on every node.
+        ray_address: an existing Ray cluster (``HEAD:6379``); None: a local instance.
 
     Returns the results ordered by policy, peg, location index, trial.
     """
@@ -371,8 +418,13 @@ def evaluate(
         raise ValueError("no locations to evaluate")
     if not isinstance(trials, int) or trials < 1:
         raise ValueError(f"trials must be an integer >= 1, got {trials!r}")
-    if not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    low = 0 if backend == "ray" else 1
+    if not isinstance(workers, int) or isinstance(workers, bool) or workers < low:
+        raise ValueError(f"workers must be an integer >= {low}, got {workers!r}")
+    if ray_address is not None and backend != "ray":
+        raise ValueError(f"ray_address {ray_address!r} needs backend='ray'")
     for peg in pegs:
         if peg not in PEG_ENV_IDS:
             raise ValueError(f"peg must be one of {sorted(PEG_ENV_IDS)} (mm), got {peg!r}")
@@ -380,7 +432,7 @@ def evaluate(
     if len(set(labels)) != len(labels):
         raise ValueError(f"policy names must be distinct, got {labels}")
     env_kwargs = dict(env_kwargs or {})
-    _check_policies(policies, pegs, env_kwargs)
+    check_policies(policies, pegs, env_kwargs)
 
     recorded = None
     if record_location is not None:
@@ -395,7 +447,10 @@ def evaluate(
     order = {(t.policy, t.peg_mm, t.location_index, t.trial): i for i, t in enumerate(tasks)}
     bar = _Progress(len(tasks), progress)
     results: list[EpisodeResult] = []
-    if workers == 1:
+    single_thread_torch = any(not _is_baseline(p) for p in policies)
+    if backend == "ray":
+        results = _run_on_ray(tasks, env_kwargs, single_thread_torch, workers, ray_address, bar)
+    elif workers == 1:
         runner = _Runner(env_kwargs)
         try:
             for task in tasks:
@@ -404,7 +459,6 @@ def evaluate(
         finally:
             runner.close()
     else:
-        single_thread_torch = any(not _is_baseline(p) for p in policies)
         context = multiprocessing.get_context("spawn")
         with context.Pool(min(workers, len(tasks)), initializer=_init_worker,
                           initargs=(env_kwargs, single_thread_torch)) as pool:
@@ -423,7 +477,7 @@ def _is_baseline(policy: str | Path) -> bool:
     return is_baseline(policy)
 
 
-def _check_policies(policies: Sequence[str | Path], pegs: Sequence[int],
+def check_policies(policies: Sequence[str | Path], pegs: Sequence[int],
                     env_kwargs: dict[str, Any]) -> None:
     """Fail before any episode runs: unknown names, missing files, bad env options, and
     baselines their action mode cannot express."""
