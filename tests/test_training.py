@@ -547,6 +547,28 @@ def test_a_training_run_killed_at_a_random_moment_resumes_losing_at_most_a_check
     assert model.num_timesteps == budget
 
 
+# ----------------------------------------------------------------------------- curves
+def test_learning_curves_of_a_run(ppo_run, tmp_path):
+    from pih_gym.training.curves import load_curves, plot_curves, rolling_mean
+
+    config, result = ppo_run
+    curves = load_curves(result.run_dir)
+    assert curves.train_timesteps.size >= 128 // 10 - 1  # 10-step episodes, both rounds
+    assert np.all(np.diff(curves.train_timesteps) > 0)
+    assert curves.train_timesteps[-1] <= config.total_timesteps
+    assert set(np.unique(curves.train_success)) <= {0.0, 1.0}
+    np.testing.assert_array_equal(curves.eval_timesteps, [64, 128])
+    assert np.all((curves.eval_success >= 0) & (curves.eval_success <= 1))
+    assert (result.run_dir / "curves.png").is_file()  # written by the run itself
+    png = plot_curves({"ppo": result.run_dir}, tmp_path / "curves.png",
+                      baselines={"analytic": 0.5})
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    np.testing.assert_allclose(rolling_mean(np.array([1.0, 0.0, 1.0, 1.0]), 2),
+                               [1.0, 0.5, 0.5, 1.0])
+    with pytest.raises(FileNotFoundError, match="no monitor logs"):
+        load_curves(tmp_path)
+
+
 # ----------------------------------------------------------------------------- CLI
 def test_cli_keeps_its_sub_commands_and_new_runs_need_algo_env_out(tmp_path, capsys):
     parser = build_parser()

@@ -250,6 +250,7 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
                                     f"(resume with --resume {run_dir})")
         model_path = publish_model(model, model.get_vec_normalize_env(), run_dir, meta=meta(),
                                    env_kwargs=interface_kwargs)
+        _plot_run_curves(run_dir)
     finally:
         if model is not None:
             model.logger.close()
@@ -261,6 +262,19 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
                     pass
     return TrainResult(run_dir, model_path, int(model.num_timesteps), start_timesteps, wall,
                        record["steps_per_s"] or 0.0, checkpoint)
+
+
+CURVES_FILE = "curves.png"
+"""Learning curves (success rate and return vs agent steps) written at the end of a run."""
+
+
+def _plot_run_curves(run_dir: Path) -> None:
+    from pih_gym.training.curves import plot_curves
+
+    try:
+        plot_curves({run_dir.name: run_dir}, run_dir / CURVES_FILE)
+    except (FileNotFoundError, ValueError) as error:  # a plot is no reason to fail a run
+        print(f"no learning curves for {run_dir}: {error}")
 
 
 def _model(config: TrainConfig, venv: Any, checkpoint: Checkpoint | None, seed: int) -> Any:

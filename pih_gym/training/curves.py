@@ -1,0 +1,169 @@
+"""Learning curves of training runs: success rate and episode return against agent steps.
+
+Two sources in a run directory (``pih-gym train``'s layout):
+
+* the training episodes, from the ``Monitor`` files ``logs/run_<k>/train_<i>.monitor.csv`` (one
+  ``run_<k>`` per invocation, ``--resume`` included; columns ``r, l, t, is_success``). Episodes of
+  all envs are ordered by their end time and placed at ``start_timesteps + cumulative length``
+  (``start_timesteps`` of the invocation from ``command.json``); shown as a rolling mean;
+* the periodic evaluations on the held-out offsets, ``eval/evaluations.npz`` (SB3's
+  ``EvalCallback`` format: ``timesteps``, ``results``, ``successes``).
+
+``python -m pih_gym.training.curves RUN_DIR [RUN_DIR ...] --out curves.png`` plots them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pih_gym.training.callbacks import EVALUATIONS_FILE
+
+
+@dataclass(frozen=True)
+class RunCurves:
+    """One run's curves. Training: per episode, in order; evaluation: per evaluation round."""
+
+    train_timesteps: np.ndarray
+    train_return: np.ndarray
+    train_success: np.ndarray
+    eval_timesteps: np.ndarray
+    eval_return: np.ndarray
+    eval_success: np.ndarray
+
+
+def _start_timesteps(run_dir: Path) -> list[int]:
+    command = run_dir / "command.json"
+    if not command.is_file():
+        return [0]
+    invocations = json.loads(command.read_text()).get("invocations", [])
+    return [int(i.get("start_timesteps", 0)) for i in invocations] or [0]
+
+
+def _read_monitor(path: Path) -> list[tuple[float, float, int, bool]]:
+    """(end time [s, absolute], return, length, success) of each episode in a Monitor file."""
+    with path.open() as handle:
+        first = handle.readline()
+        if not first.startswith("#"):
+            raise ValueError(f"{path} is not an SB3 Monitor file (no '#{{...}}' header line)")
+        t_start = float(json.loads(first[1:])["t_start"])
+        rows = []
+        for row in csv.DictReader(handle):
+            try:
+                success = row.get("is_success", "False") == "True"
+                rows.append((t_start + float(row["t"]), float(row["r"]), int(row["l"]), success))
+            except (KeyError, TypeError, ValueError):  # a line cut short by a kill
+                continue
+    return rows
+
+
+def load_curves(run_dir: str | Path) -> RunCurves:
+    """The curves of ``run_dir``; ``FileNotFoundError`` if it has neither monitor logs nor
+    evaluations."""
+    run_dir = Path(run_dir)
+    starts = _start_timesteps(run_dir)
+    steps, returns, successes = [], [], []
+    for k, start in enumerate(starts, start=1):
+        episodes = sorted(row for path in sorted((run_dir / "logs" / f"run_{k}").glob(
+            "train_*.monitor.csv")) for row in _read_monitor(path))
+        if not episodes:
+            continue
+        lengths = np.array([e[2] for e in episodes])
+        steps.append(start + np.cumsum(lengths))
+        returns.append(np.array([e[1] for e in episodes]))
+        successes.append(np.array([e[3] for e in episodes], dtype=float))
+    evaluations = run_dir / "eval" / EVALUATIONS_FILE
+    if not steps and not evaluations.is_file():
+        raise FileNotFoundError(f"{run_dir} has no monitor logs (logs/run_*/train_*.monitor.csv) "
+                                f"and no {evaluations.relative_to(run_dir)}")
+    if evaluations.is_file():
+        data = np.load(evaluations)
+        eval_steps = np.asarray(data["timesteps"])
+        eval_return = np.asarray(data["results"]).mean(axis=1)
+        eval_success = (np.asarray(data["successes"]).mean(axis=1) if "successes" in data
+                        else np.full(len(eval_steps), np.nan))
+    else:
+        eval_steps = eval_return = eval_success = np.zeros(0)
+
+    def joined(parts):
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    return RunCurves(joined(steps), joined(returns), joined(successes), eval_steps, eval_return,
+                     eval_success)
+
+
+def rolling_mean(values: np.ndarray, window: int) -> np.ndarray:
+    """Mean of the last ``window`` values at each index (fewer at the start)."""
+    if window < 1:
+        raise ValueError(f"window must be >= 1, got {window!r}")
+    values = np.asarray(values, dtype=float)
+    if values.size == 0:
+        return values
+    sums = np.cumsum(np.concatenate([[0.0], values]))
+    index = np.arange(1, values.size + 1)
+    low = np.maximum(index - window, 0)
+    return (sums[index] - sums[low]) / (index - low)
+
+
+def plot_curves(runs: Mapping[str, str | Path], path: str | Path, *, window: int = 50,
+                baselines: Mapping[str, float] | None = None) -> Path:
+    """Success rate and return vs agent steps of each run (label → run dir) in one PNG:
+    rolling mean of ``window`` training episodes (line) and the held-out evaluations (dots).
+    ``baselines`` (label → success rate) are drawn as horizontal lines on the success panel."""
+    from pih_gym.plots import _pyplot
+
+    plt = _pyplot()
+    fig, (ax_success, ax_return) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, (label, run_dir) in enumerate(runs.items()):
+        curves = load_curves(run_dir)
+        color = colors[i % len(colors)]
+        if curves.train_timesteps.size:
+            ax_success.plot(curves.train_timesteps, rolling_mean(curves.train_success, window),
+                            color=color, label=f"{label} (training, last {window} episodes)")
+            ax_return.plot(curves.train_timesteps, rolling_mean(curves.train_return, window),
+                           color=color, label=f"{label} (training)")
+        if curves.eval_timesteps.size:
+            ax_success.plot(curves.eval_timesteps, curves.eval_success, "o", color=color,
+                            markersize=4, label=f"{label} (held-out evaluation)")
+            ax_return.plot(curves.eval_timesteps, curves.eval_return, "o", color=color,
+                           markersize=4)
+    for j, (label, rate) in enumerate((baselines or {}).items()):
+        ax_success.axhline(rate, color="0.3", linestyle=("--", ":", "-.")[j % 3], linewidth=1,
+                           label=label)
+    ax_success.set(xlabel="agent steps", ylabel="success rate", ylim=(-0.03, 1.03),
+                   title="success rate")
+    ax_return.set(xlabel="agent steps", ylabel="episode return", title="return")
+    for ax in (ax_success, ax_return):
+        ax.grid(alpha=0.3)
+    ax_success.legend(fontsize=7, loc="best")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m pih_gym.training.curves",
+                                     description="Plot learning curves of training runs.")
+    parser.add_argument("runs", nargs="+", type=Path, help="run directories (label=DIR allowed)")
+    parser.add_argument("--out", type=Path, required=True, help="PNG to write")
+    parser.add_argument("--window", type=int, default=50, help="episodes in the rolling mean")
+    args = parser.parse_args(argv)
+    runs = {}
+    for item in map(str, args.runs):
+        label, _, directory = item.rpartition("=") if "=" in item else (Path(item).name, "", item)
+        runs[label] = directory
+    print(plot_curves(runs, args.out, window=args.window))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
