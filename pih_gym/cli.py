@@ -152,6 +152,9 @@ def _sweep(args: argparse.Namespace) -> int:
     print((outcome.sweep_dir / SUMMARY_MARKDOWN).read_text(), end="")
     counts = ", ".join(f"{n} {s}" for s, n in outcome.counts().items() if n)
     print(f"\nsweep {spec.name}: {counts}; summary in {outcome.sweep_dir}/sweep_summary.json")
+    if not outcome.ok:
+        print("re-run the same command to run the failed and unfinished trials (finished ones "
+              "are skipped, interrupted ones continue from their newest checkpoint)")
     return 0 if outcome.ok else 1
 
 

@@ -5,7 +5,8 @@ Each episode fixes the hole's position error with ``env.reset(seed=…, options=
 (dx, dy)})`` — ``(dx, dy)`` is the true minus the nominal hole position, the paper's error — and
 runs the policy until success, failure or the time limit. The seed of an episode depends only on
 ``(seed, location index, trial)``, so every policy and peg sees the same seeds, and serial and
-parallel runs give identical rows (each worker process builds its own envs).
+parallel runs give identical rows (each worker process, or Ray actor with ``backend="ray"``,
+builds its own envs from the same episode specs).
 
 Grids (:data:`GRIDS`): ``paper`` = {−5, 0, 5} mm × {−5, 0, 5} mm (9 locations, offsets 0, 5 and
 5√2 mm); ``dense`` = 11 × 11 over ±8 mm (a capture-region map).
@@ -428,6 +429,8 @@ def evaluate(
     for peg in pegs:
         if peg not in PEG_ENV_IDS:
             raise ValueError(f"peg must be one of {sorted(PEG_ENV_IDS)} (mm), got {peg!r}")
+    if backend == "ray":  # actors run elsewhere (another cwd, another node): absolute paths
+        policies = [p if _is_baseline(p) else str(Path(p).resolve()) for p in policies]
     labels = [policy_label(p) for p in policies]
     if len(set(labels)) != len(labels):
         raise ValueError(f"policy names must be distinct, got {labels}")

@@ -184,6 +184,21 @@ def test_report_aggregates_over_seeds_without_ray(tmp_path, monkeypatch):
     assert [r.group for r in aggregate(collect(tmp_path), baselines=False)] == ["ppo_a"]
 
 
+def test_a_finished_trial_with_other_settings_is_refused_before_ray(tmp_path, monkeypatch):
+    from pih_gym.sweep.runner import run_sweep
+
+    monkeypatch.setitem(sys.modules, "ray", None)
+    spec = load_sweep(REPO / "training" / "sweeps" / "ppo_seeds.yaml")
+    trial = spec.trials()[0]
+    stored = {**trial.to_dict(), "total_timesteps": 1000}
+    (tmp_path / trial.name).mkdir()
+    (tmp_path / trial.name / "sweep_result.json").write_text(
+        json.dumps({"trial": stored, "metrics": {}}))
+    with pytest.raises(ValueError, match="same name with other settings "
+                       r"\(total_timesteps: stored 1000, requested None\)"):
+        run_sweep(spec, tmp_path)
+
+
 def test_core_imports_do_not_import_ray_and_ray_commands_say_how_to_install(tmp_path,
                                                                              monkeypatch,
                                                                              capsys):
@@ -243,7 +258,7 @@ def test_local_sweep_runs_reports_and_resumes_only_the_unfinished(tmp_path, caps
         assert result["metrics"]["episodes"] == 2 and result["training"]["num_timesteps"] == 192
         assert yaml.safe_load((run / "config.yml").read_text())["seed"] == result["trial"]["seed"]
     summary = json.loads((out / "sweep_summary.json").read_text())
-    assert summary["counts"] == {"finished": 4, "finished earlier": 0, "failed": 0, "not run": 0}
+    assert summary["counts"] == {"finished": 4, "finished earlier": 0, "failed": 0, "unfinished": 0}
 
     paths = write_report(out)
     with paths["csv"].open() as handle:

@@ -17,7 +17,7 @@ Files in the sweep directory::
     sweep.yaml            the sweep file of the latest invocation
     sweep_plan.json       every trial spec (also the marker a trial checks to see that the
                           directory is shared with the node it runs on)
-    sweep_summary.json    per trial: status (finished, finished earlier, failed, not run),
+    sweep_summary.json    per trial: status (finished, finished earlier, failed, unfinished),
     sweep_summary.md      error, run directory, metrics; counts
     <trial name>/         one run directory per trial (pih_gym.sweep.trial)
     tune/attempt_<k>/     Ray Tune's experiment directory of invocation k
@@ -44,7 +44,8 @@ SUMMARY_FILE = "sweep_summary.json"
 SUMMARY_MARKDOWN = "sweep_summary.md"
 SWEEP_FILE = "sweep.yaml"
 TUNE_DIR = "tune"
-STATUSES = ("finished", "finished earlier", "failed", "not run")
+STATUSES = ("finished", "finished earlier", "failed", "unfinished")
+"""``unfinished``: not started, or stopped (Ctrl-C, a lost node) before it finished."""
 
 
 @dataclass(frozen=True)
@@ -126,7 +127,7 @@ def run_sweep(spec: SweepSpec, sweep_dir: str | Path, *, address: str | None = N
         elif trial.name in errors:
             outcomes.append(TrialOutcome(trial.name, "failed", error=errors[trial.name]))
         else:
-            outcomes.append(TrialOutcome(trial.name, "not run",
+            outcomes.append(TrialOutcome(trial.name, "unfinished",
                                          error=read_error(sweep_dir / trial.name)))
     outcome = SweepOutcome(sweep_dir, tuple(outcomes))
     write_summary(outcome, spec)
