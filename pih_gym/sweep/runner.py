@@ -137,10 +137,10 @@ def run_sweep(spec: SweepSpec, sweep_dir: str | Path, *, address: str | None = N
 def _run_on_tune(trials: Sequence[TrialSpec], sweep_dir: Path, address: str | None,
                  num_cpus: int | None, argv: list[str], verbose: int) -> dict[str, str]:
     """Run ``trials`` as one Tune experiment; returns trial name → error of the failed ones."""
-    from pih_gym.sweep.cluster import ray_session
+    from pih_gym.sweep.cluster import cluster_cpus, ray_session
 
     os.environ.setdefault("RAY_AIR_NEW_OUTPUT", "0")  # the classic, quieter reporter
-    with ray_session(address, num_cpus) as ray:  # noqa: F841  (Tune uses the session)
+    with ray_session(address, num_cpus) as ray:
         from ray import tune
 
         by_cpus: dict[float, list[TrialSpec]] = {}
@@ -149,6 +149,9 @@ def _run_on_tune(trials: Sequence[TrialSpec], sweep_dir: Path, address: str | No
         if len(by_cpus) != 1:
             raise ValueError(f"trials of one sweep share resources.cpus, got {sorted(by_cpus)}")
         cpus = next(iter(by_cpus))
+        if cpus > cluster_cpus(ray):  # Tune would wait for a node that never comes
+            raise ValueError(f"resources.cpus = {cpus:g} per trial, but the Ray cluster has "
+                             f"{cluster_cpus(ray)} CPUs")
         tune_dir = sweep_dir / TUNE_DIR
         tune_dir.mkdir(exist_ok=True)
 
