@@ -32,10 +32,10 @@ from typing import Any
 
 import numpy as np
 
+from pih_gym.sweep.runner import SUMMARY_FILE
 from pih_gym.sweep.stats import mean_ci
+from pih_gym.sweep.trial import RESULT_FILE
 
-RESULT_FILE = "sweep_result.json"  # = pih_gym.sweep.trial.RESULT_FILE (kept import-light)
-SUMMARY_FILE = "sweep_summary.json"
 CSV_COLUMNS = ("algorithm", "env_id", "env_kwargs", "hyperparameters", "group", "n_seeds",
                "seeds", "episodes_per_seed", "success_rate_mean", "success_rate_ci95",
                "insertion_time_s_mean", "insertion_time_s_ci95", "insertion_time_n_seeds",
