@@ -13,8 +13,9 @@ a cluster can be reported anywhere its directory is.
   success (their count is ``insertion_time_n_seeds``). One seed: no interval.
 * ``learning_curves.png``: per training group, mean over seeds with a 95 % CI band (thin lines:
   the seeds) of the held-out evaluation during training (``eval/evaluations.npz``: success rate
-  and mean return vs. agent steps) and of the training episodes (``logs/run_*/train_*.monitor.csv``:
-  success rate and return in 20 bins of agent steps).
+  and mean return vs. agent steps, each seed interpolated onto the steps of all) and of the
+  training episodes (the Monitor logs: success rate and return in 20 bins of agent steps); both
+  read by :func:`pih_gym.training.curves.load_curves`.
 
 Writes ``DIR/report/`` (or ``--out``): ``results.csv`` (:data:`CSV_COLUMNS`), ``results.md``,
 ``learning_curves.png``.
@@ -209,52 +210,6 @@ def write_report(sweep_dir: str | Path, out_dir: str | Path | None = None,
 
 
 # ----------------------------------------------------------------------------- curves
-def evaluation_curve(run_dir: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """Held-out evaluation during training: timesteps, success rate and mean return per
-    evaluation (``eval/evaluations.npz``), or None."""
-    try:
-        with np.load(run_dir / "eval" / "evaluations.npz") as data:
-            steps = np.asarray(data["timesteps"], dtype=float)
-            returns = np.asarray(data["results"], dtype=float).mean(axis=1)
-            success = (np.asarray(data["successes"], dtype=float).mean(axis=1)
-                       if "successes" in data else np.full(len(steps), np.nan))
-    except (OSError, KeyError, ValueError):
-        return None
-    return (steps, success, returns) if len(steps) else None
-
-
-def monitor_episodes(run_dir: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """Training episodes from the Monitor CSVs: the agent step at which each ended (each
-    invocation's episodes counted from its start step in ``command.json``), success and
-    return; None without any."""
-    try:
-        invocations = json.loads((run_dir / "command.json").read_text())["invocations"]
-    except (OSError, ValueError, KeyError):
-        return None
-    steps, success, returns = [], [], []
-    for index, invocation in enumerate(invocations, start=1):
-        episodes = []
-        for path in sorted((run_dir / "logs" / f"run_{index}").glob("*.monitor.csv")):
-            with path.open() as handle:
-                handle.readline()  # the Monitor's JSON header line
-                for row in csv.DictReader(handle):
-                    try:
-                        episodes.append((float(row["t"]), int(row["l"]), float(row["r"]),
-                                         row.get("is_success", "") in ("True", "1", "1.0")))
-                    except (KeyError, ValueError):
-                        continue
-        episodes.sort()  # by wall time: the envs' episodes interleaved as they were collected
-        count = int(invocation.get("start_timesteps", 0))
-        for _, length, ret, ok in episodes:
-            count += length
-            steps.append(count)
-            success.append(float(ok))
-            returns.append(ret)
-    if not steps:
-        return None
-    return np.array(steps, float), np.array(success), np.array(returns)
-
-
 def _binned(steps: np.ndarray, values: np.ndarray, edges: np.ndarray) -> np.ndarray:
     index = np.clip(np.searchsorted(edges, steps, side="right") - 1, 0, len(edges) - 2)
     out = np.full(len(edges) - 1, np.nan)
@@ -263,6 +218,16 @@ def _binned(steps: np.ndarray, values: np.ndarray, edges: np.ndarray) -> np.ndar
         if len(here):
             out[i] = here.mean()
     return out
+
+
+def _common_steps(steps: Sequence[np.ndarray]) -> np.ndarray:
+    """Every evaluation step of any seed inside the range all seeds cover: the seeds' curves
+    are interpolated onto these (a resumed run evaluates at other steps than a fresh one)."""
+    low = max(float(s.min()) for s in steps)
+    high = min(float(s.max()) for s in steps)
+    union = np.unique(np.concatenate([np.asarray(s, dtype=float) for s in steps]))
+    inside = union[(union >= low) & (union <= high)]
+    return inside if inside.size else np.array([high])
 
 
 def _band(curves: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -282,16 +247,22 @@ def plot_learning_curves(records: Sequence[TrialRecord], path: Path) -> Path | N
     groups: dict[str, list[TrialRecord]] = {}
     for record in records:
         groups.setdefault(record.group, []).append(record)
+    from pih_gym.training.curves import load_curves
+
     evaluation: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
     training: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
     for group, members in groups.items():
         for record in members:
-            curve = evaluation_curve(record.run_dir)
-            if curve is not None:
-                evaluation.setdefault(group, []).append(curve)
-            episodes = monitor_episodes(record.run_dir)
-            if episodes is not None:
-                training.setdefault(group, []).append(episodes)
+            try:
+                curves = load_curves(record.run_dir)
+            except (FileNotFoundError, ValueError):  # no logs, or not a run directory
+                continue
+            if curves.eval_timesteps.size:
+                evaluation.setdefault(group, []).append(
+                    (curves.eval_timesteps, curves.eval_success, curves.eval_return))
+            if curves.train_timesteps.size:
+                training.setdefault(group, []).append(
+                    (curves.train_timesteps, curves.train_success, curves.train_return))
     if not evaluation and not training:
         return None
     import matplotlib
@@ -305,11 +276,9 @@ def plot_learning_curves(records: Sequence[TrialRecord], path: Path) -> Path | N
         colour = colours[i % len(colours)]
         runs = evaluation.get(group, [])
         if runs:
-            common = sorted(set.intersection(*(set(r[0].tolist()) for r in runs)))
-            x = np.array(common)
+            x = _common_steps([r[0] for r in runs])
             for column, what in ((0, 1), (1, 2)):
-                curves = [np.array([r[what][list(r[0]).index(s)] for s in common])
-                          for r in runs]
+                curves = [np.interp(x, r[0], r[what]) for r in runs]
                 _draw(axes[0][column], x, curves, colour, f"{group} ({len(runs)} seeds)")
         runs = training.get(group, [])
         if runs:
