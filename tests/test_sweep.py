@@ -80,6 +80,11 @@ def test_yaml_exponents_without_a_dot_are_floats_and_example_files_load(tmp_path
     """)
     trials = load_sweep(path).trials()
     assert [t.hyperparams["learning_rate"] for t in trials] == [1e-4, 3e-4]
+    assert trials[0].hyperparams_file is None  # training/hyperparams/ppo.yml
+    (tmp_path / "hp").mkdir()
+    shutil.copy(REPO / "training" / "hyperparams" / "ppo.yml", tmp_path / "hp" / "mine.yml")
+    path = write(tmp_path / "s2.yaml", "algorithms: {ppo: {hyperparams_file: hp/mine.yml}}")
+    assert load_sweep(path).trials()[0].hyperparams_file == str(tmp_path / "hp" / "mine.yml")
     assert trials[0].total_timesteps == 500_000
     assert trials[0].evaluation["offsets_mm"] == [[-5.0, -5.0], [-5.0, 0.0], [-5.0, 5.0],
                                                   [0.0, -5.0], [0.0, 0.0], [0.0, 5.0],
@@ -109,6 +114,9 @@ def test_yaml_exponents_without_a_dot_are_floats_and_example_files_load(tmp_path
     ("algorithms: [ppo]\nevaluation: {offsets_mm: [[1]]}",
      "evaluation.offsets_mm entries must be [dx, dy] in mm, got [1]"),
     ("algorithms: [ppo]\nevaluation: {baselines: [nope]}", "unknown baseline 'nope'"),
+    ("algorithms: {ppo: {hyperparams_file: nope.yml}}",
+     "algorithms.ppo.hyperparams_file: no such file 'nope.yml' (relative paths are relative to "
+     "the sweep file)"),
     ("algorithms: [ppo]\ntraining: {eval_freq: -1}",
      "training.eval_freq must be an integer >= 0, got -1"),
     ("algorithms: [ppo]\nhyperparams: {learnin_rate: 0.001}",

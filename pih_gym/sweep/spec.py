@@ -3,7 +3,7 @@
 A sweep file is YAML (read with ``yaml.SafeLoader``, never evaluated)::
 
     name: ppo_lr                       # optional, a label for the summary
-    algorithms: [ppo]                  # or a mapping: ppo: {hyperparams_file: F, hyperparams: {…}}
+    algorithms: [ppo]                  # or: ppo: {hyperparams_file: F, hyperparams: {…}}
     envs:                              # env ids, or mappings {id: ..., kwargs: {...}}
       - id: pih_gym/PegInHole-v0
         kwargs: {max_episode_s: 15}
@@ -375,7 +375,7 @@ def _offsets_mm(value: Any, where: str) -> tuple[tuple[float, float], ...]:
     return tuple(out)
 
 
-def _algorithms(value: Any, top_hyperparams: dict[str, Any], source: str
+def _algorithms(value: Any, top_hyperparams: dict[str, Any], source: str, base_dir: Path
                 ) -> tuple[AlgorithmEntry, ...]:
     from pih_gym.training.config import ALGOS
 
@@ -400,10 +400,11 @@ def _algorithms(value: Any, top_hyperparams: dict[str, Any], source: str
         find_dimensions(hp, f"{source}: algorithms.{name}.hyperparams")  # validates them
         path = options.get("hyperparams_file")
         if path is not None:
-            if not isinstance(path, str) or not Path(path).is_file():
+            resolved = base_dir / path if isinstance(path, str) else None
+            if resolved is None or not resolved.is_file():
                 raise ValueError(f"{source}: algorithms.{name}.hyperparams_file: no such file "
-                                 f"{path!r}")
-            path = str(Path(path).resolve())
+                                 f"{path!r} (relative paths are relative to the sweep file)")
+            path = str(resolved.resolve())
         entries.append(AlgorithmEntry(name, hp, path))
     return tuple(entries)
 
@@ -500,9 +501,11 @@ def _evaluation(value: Any, source: str) -> tuple[dict[str, Any], tuple[str, ...
     return evaluation, tuple(dict.fromkeys(baselines))
 
 
-def parse_sweep(data: Any, source: str = "sweep", text: str = "") -> SweepSpec:
+def parse_sweep(data: Any, source: str = "sweep", text: str = "",
+                base_dir: str | Path = ".") -> SweepSpec:
     """A :class:`SweepSpec` from a sweep file's YAML data; ``ValueError`` naming the key (and
-    value) for anything it cannot use. Trials are not validated here
+    value) for anything it cannot use. ``base_dir``: where relative ``hyperparams_file`` paths
+    start (the sweep file's directory). Trials are not validated here
     (:meth:`SweepSpec.validate_trials` does, with SB3 and the env configs)."""
     top = _mapping(data, source, TOP_KEYS)
     if "algorithms" not in top:
@@ -528,7 +531,7 @@ def parse_sweep(data: Any, source: str = "sweep", text: str = "") -> SweepSpec:
     evaluation, baselines = _evaluation(top.get("evaluation"), source)
     return SweepSpec(
         name=name,
-        algorithms=_algorithms(top["algorithms"], hyperparams, source),
+        algorithms=_algorithms(top["algorithms"], hyperparams, source, Path(base_dir)),
         envs=_envs(top.get("envs"), source),
         seeds=_seeds(top.get("seeds"), source),
         total_timesteps=total, n_envs=n_envs,
@@ -549,6 +552,6 @@ def load_sweep(path: str | Path) -> SweepSpec:
         data = yaml.load(text, Loader=_SweepLoader)  # a SafeLoader: no Python objects
     except yaml.YAMLError as exc:
         raise ValueError(f"{path}: not valid YAML: {exc}") from None
-    spec = parse_sweep(data, str(path), text)
+    spec = parse_sweep(data, str(path), text, base_dir=path.parent)
     spec.validate_trials()
     return spec
