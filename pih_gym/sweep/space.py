@@ -50,10 +50,11 @@ class Dimension:
     def random(self) -> bool:
         return self.kind != "grid"
 
-    def draw(self, search_seed: int, sample: int) -> Any:
+    def draw(self, search_seed: int, sample: int, label: str | None = None) -> Any:
         """Draw ``sample`` of this (random) dimension: a function of the seed, the sample index
-        and the path only."""
-        entropy = [int(search_seed), int(sample), zlib.crc32(self.key.encode())]
+        and the label only (default: the dotted path; env dimensions use ``env.<path>``)."""
+        name = self.key if label is None else label
+        entropy = [int(search_seed), int(sample), zlib.crc32(name.encode())]
         rng = np.random.default_rng(np.random.SeedSequence(entropy))
         if self.kind == "choice":
             return copy.deepcopy(self.values[int(rng.integers(len(self.values)))])

@@ -257,17 +257,18 @@ class SweepSpec:
                 baseline: str | None = None) -> list[TrialSpec]:
         env_dims = find_dimensions(env.kwargs, f"envs[{env_index}].kwargs")
         hp_dims = find_dimensions(algo.hyperparams, "hyperparams") if algo else []
-        dims = [(("env",), d) for d in env_dims] + [((), d) for d in hp_dims]
-        grid = [d for _, d in dims if not d.random]
-        random = [d for _, d in dims if d.random]
+        # Env dimensions are labelled env.<path>: they never collide with a hyperparameter.
+        labelled = [(f"env.{d.key}", d) for d in env_dims] + [(d.key, d) for d in hp_dims]
+        grid = [(label, d) for label, d in labelled if not d.random]
+        random = [(label, d) for label, d in labelled if d.random]
         samples = self.num_samples if random else 1
         out = []
-        for point in itertools.product(*(d.values for d in grid)):
-            fixed = dict(zip((d.key for d in grid), point, strict=True))
+        for point in itertools.product(*(d.values for _, d in grid)):
+            fixed = {label: value for (label, _), value in zip(grid, point, strict=True)}
             for sample in range(samples):
-                drawn = {d.key: d.draw(self.search_seed, sample) for d in random}
+                drawn = {label: d.draw(self.search_seed, sample, label) for label, d in random}
                 chosen = {**fixed, **drawn}
-                env_values = {d.path: chosen[d.key] for d in env_dims}
+                env_values = {d.path: chosen[f"env.{d.key}"] for d in env_dims}
                 hp_values = {d.path: chosen[d.key] for d in hp_dims}
                 env_kwargs = {k: lists_to_tuples(v) for k, v in
                               substitute(env.kwargs, env_values).items()}
@@ -275,8 +276,7 @@ class SweepSpec:
                 parts += [f"{k}={_name_value(v)}" for k, v in env_kwargs.items()]
                 parts += [f"{d.key}={_name_value(chosen[d.key])}" for d in hp_dims]
                 group = _group_name(parts)
-                varied = {f"env.{d.key}": chosen[d.key] for d in env_dims}
-                varied.update({d.key: chosen[d.key] for d in hp_dims})
+                varied = {label: chosen[label] for label, _ in labelled}
                 for seed in self.seeds:
                     common = {"name": f"{group}_seed{seed}", "group": group,
                               "env_id": env.env_id, "env_kwargs": env_kwargs, "seed": seed,
