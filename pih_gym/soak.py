@@ -14,8 +14,9 @@ every mode. It reports
 * resident memory at the start (after the envs are built and one episode ran in each) and at
   the end, and its growth (target < 50 MB).
 
-Episodes are short (``max_episode_s``, default 0.75 s = 15 agent steps: the peg lands on the plate
-after ~0.4 s, so each episode has contact) so that 10,000 of them fit in well under an hour.
+Episodes are short so that 10,000 of them fit in well under an hour: they start 0.5 mm above the
+nominal surface (``start_height_m``; the env's default is 2 mm), so the peg lands after ~0.1 s,
+and last ``max_episode_s`` = 0.5 s (10 agent steps, ~0.4 s of them in contact).
 """
 
 from __future__ import annotations
@@ -91,14 +92,14 @@ def resident_memory_mb() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def _make_env(env_id: str, mode: str, max_episode_s: float):
+def _make_env(env_id: str, mode: str, max_episode_s: float, start_height_m: float):
     import gymnasium as gym
 
     import pih_gym  # noqa: F401  (registers the ids)
 
     steps = round(max_episode_s / 0.05)
     return gym.make(env_id, action_mode=mode, max_episode_s=max_episode_s,
-                    max_episode_steps=steps)
+                    max_episode_steps=steps, start_height_m=start_height_m)
 
 
 def _random_action(rng: np.random.Generator, size: int, corner: bool) -> np.ndarray:
@@ -111,7 +112,8 @@ def soak(
     episodes: int,
     *,
     seed: int = 0,
-    max_episode_s: float = 0.75,
+    max_episode_s: float = 0.5,
+    start_height_m: float = 0.0005,
     env_ids: tuple[str, ...] = ENV_IDS,
     modes: tuple[str, ...] | None = None,
     progress_every: int = 0,
@@ -130,10 +132,11 @@ def soak(
     cases = [(env_id, mode) for env_id in env_ids for mode in modes]
     rng = np.random.default_rng(seed)
     report = SoakReport(settings={"episodes": episodes, "seed": seed,
-                                  "max_episode_s": max_episode_s, "cases": cases})
+                                  "max_episode_s": max_episode_s,
+                                  "start_height_m": start_height_m, "cases": cases})
     warnings: Counter[str] = Counter()
     per_case: Counter[str] = Counter()
-    envs = {case: _make_env(*case, max_episode_s) for case in cases}
+    envs = {case: _make_env(*case, max_episode_s, start_height_m) for case in cases}
     start = time.perf_counter()
     for index in range(episodes):
         case = cases[index % len(cases)]
@@ -159,7 +162,7 @@ def soak(
             if len(report.crash_tracebacks) < 5:
                 report.crash_tracebacks.append(f"{case}: {traceback.format_exc()}")
             env.close()
-            envs[case] = _make_env(*case, max_episode_s)
+            envs[case] = _make_env(*case, max_episode_s, start_height_m)
         report.episodes += 1
         per_case[f"{case[0]} {case[1]}"] += 1
         if index + 1 == len(cases):  # every env built and run once: the memory baseline
@@ -194,7 +197,8 @@ def main(argv: list[str] | None = None) -> int:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--episodes", type=int, default=10_000)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--max-episode-s", type=float, default=0.75)
+    parser.add_argument("--max-episode-s", type=float, default=0.5)
+    parser.add_argument("--start-height-m", type=float, default=0.0005)
     parser.add_argument("--progress-every", type=int, default=500)
     parser.add_argument("--out", type=Path, help="write the report as JSON here")
 
@@ -202,7 +206,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Soak from parsed arguments; exit status 1 if anything crashed or a NaN was seen."""
     report = soak(args.episodes, seed=args.seed, max_episode_s=args.max_episode_s,
-                  progress_every=args.progress_every)
+                  start_height_m=args.start_height_m, progress_every=args.progress_every)
     print(report.table())
     for text in report.crash_tracebacks:
         print(text)

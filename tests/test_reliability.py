@@ -191,7 +191,7 @@ def test_async_vector_env_with_spawn_matches_single_envs_bitwise():
 def test_short_soak_crashes_nothing_and_leaks_nothing():
     """The soak script's short form: 200 random-action episodes over both pegs and all four
     action modes (a quarter of them at corners of the action box). Long form: README."""
-    report = soak(200, seed=1, max_episode_s=0.5)
+    report = soak(200, seed=1)
     assert report.episodes == 200 and report.agent_steps >= 200
     assert report.crashes == 0, report.crash_tracebacks
     assert report.nan_observations == 0
