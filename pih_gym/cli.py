@@ -301,7 +301,34 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--out", default=None, help="write the figures as JSON")
     bench.add_argument("--quick", action="store_true", help="short measurements (noisy)")
     bench.set_defaults(func=_bench)
+
+    curves = sub.add_parser(
+        "curves", help="learning curves (success rate, return vs agent steps) of training runs")
+    curves.add_argument("runs", nargs="+", help="run directories, optionally LABEL=DIR")
+    curves.add_argument("--out", required=True, help="PNG to write")
+    curves.add_argument("--window", type=int, default=50, help="episodes in the rolling mean")
+    curves.set_defaults(func=_curves)
+
+    soak = sub.add_parser(
+        "soak", help="many random-action episodes, both pegs, all action modes: crashes, NaN, "
+                     "divergences, memory growth")
+    from pih_gym.soak import add_arguments as add_soak_arguments
+
+    add_soak_arguments(soak)
+    soak.set_defaults(func=_soak)
     return parser
+
+
+def _curves(args: argparse.Namespace) -> int:
+    from pih_gym.training.curves import main as curves_main
+
+    return curves_main([*args.runs, "--out", args.out, "--window", str(args.window)])
+
+
+def _soak(args: argparse.Namespace) -> int:
+    from pih_gym.soak import run
+
+    return run(args)
 
 
 def _bench(args: argparse.Namespace) -> int:

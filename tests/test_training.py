@@ -573,7 +573,7 @@ def test_learning_curves_of_a_run(ppo_run, tmp_path):
 def test_cli_keeps_its_sub_commands_and_new_runs_need_algo_env_out(tmp_path, capsys):
     parser = build_parser()
     commands = parser._subparsers._group_actions[0].choices
-    assert {"reproduce-induction", "evaluate", "train"} <= set(commands)
+    assert {"reproduce-induction", "evaluate", "train", "bench", "curves", "soak"} <= set(commands)
     with pytest.raises(SystemExit) as exit_info:
         main(["train", "--algo", "ppo", "--out", str(tmp_path / "x")])
     assert exit_info.value.code == 2
