@@ -26,12 +26,23 @@ class ClosedLoop:
         sensor: SensorConfig | None = None,
         stiffness: np.ndarray | None = None,
         seed: int | None = None,
+        admittance_controller: AdmittanceController | None = None,
     ) -> None:
+        """``admittance_controller``: use this controller (e.g. a row of a batched one, or the
+        previous plant's when only the plate changes) instead of building one; it must have
+        been built for the same robot and ``controller`` config."""
         self.controller_config = controller or ControllerConfig()
         self.plant = Plant(scene, sensor, self.controller_config.sampling_time_s, seed)
-        self.controller = AdmittanceController(
-            self.controller_config, Plant.robot_description(self.plant.scene), stiffness
-        )
+        if admittance_controller is None:
+            admittance_controller = AdmittanceController(
+                self.controller_config, Plant.robot_description(self.plant.scene), stiffness)
+        elif stiffness is not None:
+            admittance_controller.set_stiffness(stiffness)
+        self.controller = admittance_controller
+        # The robot interface of one tick, read into these buffers (no allocation per tick).
+        self._q = np.zeros(6)
+        self._v = np.zeros(6)
+        self._reading = np.zeros(6)
         self.ticks = 0
         self.reset()
 
@@ -56,8 +67,7 @@ class ClosedLoop:
     def tick(self, command: PoseCommand) -> bool:
         """One control period; returns False once the physics has diverged."""
         plant = self.plant
-        tau = self.controller.tick(
-            plant.joint_positions(), plant.joint_velocities(), plant.wrist_reading(), command
-        )
+        plant.read_robot_interface(self._q, self._v, self._reading)
+        tau = self.controller.tick(self._q, self._v, self._reading, command)
         self.ticks += 1
         return plant.step(tau)

@@ -1,46 +1,259 @@
 """The 1 kHz admittance controller (paper Fig. blockdiagram), sim-agnostic.
 
-One tick (:meth:`AdmittanceController.tick`), from what a real robot controller sees — joint
-angles, joint velocities, the raw wrist F/T reading — to joint torques:
+One tick, from what a real robot controller sees — joint angles, joint velocities, the raw
+wrist F/T reading — to joint torques:
 
 1. tip wrench from the sensor reading, eq. (m_peg) (:mod:`pih_gym.control.wrench`): the tool's
    modelled weight at the current orientation is subtracted, the rest tared at start;
 2. admittance ``F = M ΔẌ + D ΔẊ + K ΔX``, eq. (admmitance_formula);
 3. target pose ``X_cmd(t) + ΔX`` (rotation part: ``exp([Δr]×) R_cmd``);
-4. inverse kinematics (Pinocchio, Newton steps warm-started from the last joint command),
-   the joint command's velocity ``J⁻¹ (Ẋ_cmd + ΔẊ)`` and acceleration (its difference);
-   commanded joint velocities are limited to Table I by scaling the whole step;
+4. inverse kinematics (Newton steps warm-started from the last joint command), the joint
+   command's velocity ``J⁻¹ (Ẋ_cmd + ΔẊ)`` and acceleration (its difference); commanded joint
+   velocities are limited to Table I by scaling the whole step;
 5. joint control: acceleration-level PD + disturbance observer, torque saturation.
+
+:class:`BatchedAdmittanceController` runs the tick for ``n`` envs at once as one compiled call
+(:func:`controller_tick`: the stage kernels of :mod:`~pih_gym.control.wrench`,
+:mod:`~pih_gym.control.admittance`, :func:`ik_stage`, :mod:`~pih_gym.control.joint_control`,
+with the kinematics of :mod:`~pih_gym.control.kinematics`: per tick one forward kinematics at
+the measured joints — sensor and tip poses, gravity torques — and one forward kinematics +
+Jacobian per IK iteration at the joint command). :class:`AdmittanceController` is one env: a
+batch of one, or one row of a batch (the batched vector env), with the single-env API. The
+per-env code path is the same for any ``n``, so a row of a batch computes bit for bit what a
+lone controller does.
 
 The controller imports no simulator; the same class could drive a real arm.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numba
 import numpy as np
 
 from pih_gym.config import ControllerConfig
-from pih_gym.control.admittance import Admittance
-from pih_gym.control.joint_control import JointController
-from pih_gym.control.robot_model import RobotModel, rotation_error, rotation_from_vector
+from pih_gym.control.admittance import Admittance, AdmittanceState, BatchRow, admittance_stage
+from pih_gym.control.fixed_size import rotation_error, rotation_exp, solve
+from pih_gym.control.joint_control import JointController, JointState, joint_stage
+from pih_gym.control.kinematics import (
+    SerialChain,
+    chain_kinematics,
+    frame_pose,
+    joint_frames,
+    point_jacobian,
+)
+from pih_gym.control.robot_model import RobotModel
 from pih_gym.control.trajectory import PoseCommand
-from pih_gym.control.wrench import SensorTare, tip_wrench, tool_gravity_reading
+from pih_gym.control.wrench import SensorTare, TareState, wrench_stage
+
+DEFAULT_STIFFNESS = (500.0, 500.0, 500.0, 50.0, 50.0, 50.0)
 
 
-def _solve(jacobian: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    try:
-        return np.linalg.solve(jacobian, rhs)
-    except np.linalg.LinAlgError:  # singular: least squares
-        return np.linalg.lstsq(jacobian, rhs, rcond=1e-9)[0]
+@dataclass
+class CommandState:
+    """The controller's own outputs of ``n`` envs (n, 6), or one env's rows (6,)."""
+
+    q_cmd: np.ndarray  # joint command θ_cmd [rad]
+    v_cmd: np.ndarray  # θ̇_cmd [rad/s]
+    a_cmd: np.ndarray  # θ̈_cmd [rad/s²]
+    wrench: np.ndarray  # tip wrench of the last tick [N, N·m]
+    ik_error: np.ndarray  # IK residual [m, rad] before the last Newton step
+
+    @classmethod
+    def zeros(cls, n: int) -> CommandState:
+        return cls(*(np.zeros((n, 6)) for _ in range(5)))
 
 
-class AdmittanceController:
-    """Admittance control of the peg tip with a settable stiffness K.
+@numba.njit(cache=True)
+def ik_stage(active, chain_rot, chain_trans, axis, frame_rot, frame_trans, cmd_pos, cmd_rot,
+             cmd_twist, displacement, adm_velocity, iterations, velocity_limits, ts, lower,
+             upper, q_cmd, v_cmd, a_cmd, ik_error):
+    """Steps 3–4 for every env ``i`` with ``active[i]``: target pose ``X_cmd + ΔX``, Newton
+    steps ``q ← q + J⁻¹ e`` from ``q_cmd[i]`` (``e`` = position error and
+    ``log(R_target Rᵀ)``), joint velocity ``J⁻¹ (Ẋ_cmd + ΔẊ)`` from the last Jacobian (one
+    solve for both), the whole step scaled to the Table I speeds, clipped at the joint limits.
+    Writes ``q_cmd``, ``v_cmd``, ``a_cmd``, ``ik_error`` (n, 6) in place."""
+    joint_rot = np.empty((6, 3, 3))
+    joint_pos = np.empty((6, 3))
+    tip_pos = np.empty(3)
+    tip_rot = np.empty((3, 3))
+    jac = np.empty((6, 6))
+    delta_rot = np.empty((3, 3))
+    target_rot = np.empty((3, 3))
+    target_pos = np.empty(3)
+    rhs = np.empty((6, 2))
+    solution = np.zeros((6, 2))
+    q = np.empty(6)
+    rot_error = np.empty(3)
+    for i in range(q_cmd.shape[0]):
+        if not active[i]:
+            continue
+        rotation_exp(displacement[i, 3:], delta_rot)
+        for r in range(3):
+            target_pos[r] = cmd_pos[i, r] + displacement[i, r]
+            for c in range(3):
+                target_rot[r, c] = (delta_rot[r, 0] * cmd_rot[i, 0, c]
+                                    + delta_rot[r, 1] * cmd_rot[i, 1, c]
+                                    + delta_rot[r, 2] * cmd_rot[i, 2, c])
+        for k in range(6):
+            q[k] = q_cmd[i, k]
+            rhs[k, 1] = cmd_twist[i, k] + adm_velocity[i, k]
+        for _ in range(iterations):
+            joint_frames(chain_rot, chain_trans, axis, q, joint_rot, joint_pos)
+            frame_pose(joint_rot, joint_pos, frame_rot, frame_trans, 0, tip_pos, tip_rot)
+            point_jacobian(joint_rot, joint_pos, axis, tip_pos, jac)
+            rotation_error(target_rot, tip_rot, rot_error)
+            for r in range(3):
+                rhs[r, 0] = target_pos[r] - tip_pos[r]
+                rhs[3 + r, 0] = rot_error[r]
+            solve(jac, rhs, solution)
+            for k in range(6):
+                q[k] += solution[k, 0]
+        scale = np.inf
+        vscale = np.inf
+        for k in range(6):
+            ik_error[i, k] = rhs[k, 0]
+            scale = min(scale, velocity_limits[k] * ts / max(abs(q[k] - q_cmd[i, k]), 1e-300))
+            vscale = min(vscale, velocity_limits[k] / max(abs(solution[k, 1]), 1e-300))
+        for k in range(6):
+            if scale < 1.0:
+                q[k] = q_cmd[i, k] + (q[k] - q_cmd[i, k]) * scale
+            v = solution[k, 1] * vscale if vscale < 1.0 else solution[k, 1]
+            q_cmd[i, k] = min(max(q[k], lower[k]), upper[k])
+            a_cmd[i, k] = (v - v_cmd[i, k]) / ts
+            v_cmd[i, k] = v
+
+
+@numba.njit(cache=True)
+def controller_tick(active, dob, q, v, reading, cmd_pos, cmd_rot, cmd_twist,
+                    chain_rot, chain_trans, axis, frame_rot, frame_trans, link_mass, link_com,
+                    gravity, tool_mass, tool_com, tare_ticks, tare_total, tare_count,
+                    tare_offset, tare_done, m_over_ts2, d_over_ts, ts, displacement,
+                    adm_velocity, adm_acceleration, previous, system_inverse, iterations,
+                    velocity_limits, lower, upper, q_cmd, v_cmd, a_cmd, wrench, ik_error,
+                    kp, kd, inertia, torque_limits, alpha, feedforward, disturbance,
+                    last_torque, last_velocity, started, saturated, out_torque):
+    """One control tick of every env ``i`` with ``active[i]`` (the module docstring's steps):
+    measured joints ``q``, ``v`` (n, 6), raw readings (n, 6) and the command pose → torques
+    into ``out_torque`` (n, 6); the state arrays updated in place. With ``dob`` False the joint
+    control (computed-torque mode) is left to the caller."""
+    n = q.shape[0]
+    sensor_pos = np.empty((n, 3))
+    sensor_rot = np.empty((n, 3, 3))
+    tip_pos = np.empty((n, 3))
+    tip_rot = np.empty((n, 3, 3))
+    tip_jac = np.empty((n, 6, 6))
+    grav = np.empty((n, 6))
+    chain_kinematics(chain_rot, chain_trans, axis, frame_rot, frame_trans, link_mass, link_com,
+                     gravity, q, tip_pos, tip_rot, sensor_pos, sensor_rot, tip_jac, grav)
+    wrench_stage(active, reading, sensor_pos, sensor_rot, tip_pos, tool_mass, tool_com,
+                 gravity, tare_ticks, tare_total, tare_count, tare_offset, tare_done, wrench)
+    update = active & tare_done
+    admittance_stage(update, wrench, m_over_ts2, d_over_ts, ts, displacement, adm_velocity,
+                     adm_acceleration, previous, system_inverse)
+    ik_stage(active, chain_rot, chain_trans, axis, frame_rot, frame_trans, cmd_pos, cmd_rot,
+             cmd_twist, displacement, adm_velocity, iterations, velocity_limits, ts, lower,
+             upper, q_cmd, v_cmd, a_cmd, ik_error)
+    if dob:
+        joint_stage(active, q, v, q_cmd, v_cmd, a_cmd, grav, kp, kd, inertia, torque_limits,
+                    alpha, ts, feedforward, disturbance, last_torque, last_velocity, started,
+                    saturated, out_torque)
+
+
+class BatchedAdmittanceController:
+    """The admittance controller of ``n`` envs, stepped together (see the module docstring).
+
+    Args:
+        num_envs: n ≥ 1.
+        config: controller configuration (paper Table III defaults), shared by all envs.
+        robot_mjcf: MJCF text of the robot (see ``Plant.robot_description``), shared.
+        stiffness: initial K (6, 6) of every env; default ``diag(500, 500, 500, 50, 50, 50)``.
+    """
+
+    def __init__(self, num_envs: int, config: ControllerConfig, robot_mjcf: str,
+                 stiffness: np.ndarray | None = None) -> None:
+        if not isinstance(num_envs, int | np.integer) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        self.num_envs = n = int(num_envs)
+        self.config = config
+        self.ts = config.sampling_time_s
+        self.robot = RobotModel(robot_mjcf)
+        self.chain = SerialChain.from_pinocchio(self.robot.model, self.robot.tip_id,
+                                                self.robot.sensor_id)
+        self.velocity_limits = np.asarray(config.joint.velocity_limits_rad_s, dtype=float)
+        self.commands = CommandState.zeros(n)
+        self.admittance_state = AdmittanceState.zeros(n)
+        self.tare_state = TareState.zeros(n)
+        self.joint_state = JointState.zeros(n)
+        self.torques = np.zeros((n, 6))
+        self._all = np.ones(n, dtype=bool)
+        self._arguments: dict[tuple, tuple] = {}
+        k = np.diag(DEFAULT_STIFFNESS) if stiffness is None else stiffness
+        self.controllers = [AdmittanceController(config, robot_mjcf, k, batch=(self, i))
+                            for i in range(n)]
+        self._admittance = self.controllers[0].admittance
+        self._joint = self.controllers[0].joint
+
+    def tick(self, q: np.ndarray, v: np.ndarray, wrist_reading: np.ndarray,
+             cmd_position: np.ndarray, cmd_rotation: np.ndarray, cmd_twist: np.ndarray,
+             active: np.ndarray | None = None) -> np.ndarray:
+        """One control period of the envs with ``active[i]`` (default all): measured joints
+        ``q``, ``v`` (n, 6) [rad, rad/s], raw wrist readings (n, 6) and the command pose
+        (n, 3), (n, 3, 3), twist (n, 6) → joint torques (n, 6) [N·m], a view of
+        :attr:`torques` (rows of inactive envs unchanged)."""
+        return self._tick(self._all if active is None else active, q, v, wrist_reading,
+                          cmd_position, cmd_rotation, cmd_twist)
+
+    def __getstate__(self) -> dict:
+        attributes = self.__dict__.copy()
+        attributes["_arguments"] = {}  # views: rebuilt after unpickling
+        return attributes
+
+    def _kernel_arguments(self, rows: slice) -> tuple:
+        """:func:`controller_tick`'s arguments after the command: constants and the state
+        arrays of ``rows`` (views), built once per row range and kept."""
+        key = (rows.start, rows.stop)
+        if key not in self._arguments:
+            c, a, t, j = (self.commands, self.admittance_state, self.tare_state,
+                          self.joint_state)
+            adm, joint, robot = self._admittance, self._joint, self.robot
+            self._arguments[key] = (
+                *self.chain.arrays(), robot.tool.mass_kg, robot.tool.com_in_sensor_m,
+                self.config.tare_ticks, t.total[rows], t.count[rows], t.offset[rows],
+                t.done[rows], adm.m_over_ts2, adm.d_over_ts, self.ts, a.displacement[rows],
+                a.velocity[rows], a.acceleration[rows], a.previous[rows],
+                a.system_inverse[rows], self.config.ik_iterations, self.velocity_limits,
+                robot.lower_limits, robot.upper_limits, c.q_cmd[rows], c.v_cmd[rows],
+                c.a_cmd[rows], c.wrench[rows], c.ik_error[rows], joint.kp, joint.kd,
+                joint.inertia, joint.torque_limits, joint.alpha,
+                self.config.joint.acceleration_feedforward, j.disturbance[rows],
+                j.last_torque[rows], j.last_velocity[rows], j.started[rows],
+                j.saturated[rows], self.torques[rows])
+        return self._arguments[key]
+
+    def _tick(self, active, q, v, reading, cmd_p, cmd_r, cmd_tw, rows=slice(None)):
+        dob = self.config.joint.mode == "dob"
+        controller_tick(active, dob, q, v, reading, cmd_p, cmd_r, cmd_tw,
+                        *self._kernel_arguments(rows))
+        if not dob:  # computed-torque mode: Pinocchio's inverse dynamics, env by env
+            for i in np.flatnonzero(active):
+                row = range(self.num_envs)[rows][i]
+                ctrl = self.controllers[row]
+                self.torques[row] = ctrl.joint.torque(q[i], v[i], ctrl.q_cmd, ctrl.v_cmd,
+                                                      ctrl.a_cmd)
+        return self.torques[rows]
+
+
+class AdmittanceController(BatchRow):
+    """Admittance control of the peg tip with a settable stiffness K (one env).
 
     Args:
         config: controller configuration (paper Table III defaults).
         robot_mjcf: MJCF text of the robot (see ``Plant.robot_description``).
         stiffness: initial 6×6 K; default ``diag(500, 500, 500, 50, 50, 50)``.
+        batch: ``(batch, index)`` to be row ``index`` of a :class:`BatchedAdmittanceController`
+            (its state lives in the batch's arrays); default: a batch of one of its own.
     """
 
     def __init__(
@@ -48,30 +261,65 @@ class AdmittanceController:
         config: ControllerConfig,
         robot_mjcf: str,
         stiffness: np.ndarray | None = None,
+        batch: tuple[BatchedAdmittanceController, int] | None = None,
     ) -> None:
+        owner, index = batch if batch is not None else (
+            BatchedAdmittanceController(1, config, robot_mjcf, stiffness), 0)
         self.config = config
         self.ts = config.sampling_time_s
-        self.robot = RobotModel(robot_mjcf)
+        self.robot = owner.robot
+        self.velocity_limits = owner.velocity_limits
+        self._batch = owner
+        self._index = index
+        self._rows = slice(index, index + 1)
+        self._active = np.ones(1, dtype=bool)
+        self._bind_row(owner.commands, index)  # self.state: this env's CommandState rows
         if stiffness is None:
-            stiffness = np.diag([500.0, 500.0, 500.0, 50.0, 50.0, 50.0])
-        self.admittance = Admittance(config.admittance, self.ts, stiffness)
-        self.joint = JointController(config.joint, self.ts, self.robot)
-        self.tare = SensorTare(config.tare_ticks)
-        self.velocity_limits = np.asarray(config.joint.velocity_limits_rad_s, dtype=float)
-        self.q_cmd = np.zeros(6)
-        self.v_cmd = np.zeros(6)
-        self.a_cmd = np.zeros(6)
-        self.wrench = np.zeros(6)
-        self.ik_error = np.zeros(6)
+            stiffness = np.diag(DEFAULT_STIFFNESS)
+        self.admittance = Admittance(config.admittance, self.ts, stiffness,
+                                     (owner.admittance_state, index))
+        self.joint = JointController(config.joint, self.ts, self.robot,
+                                     (owner.joint_state, index))
+        self.tare = SensorTare(config.tare_ticks, (owner.tare_state, index))
 
     # ------------------------------------------------------------------
+    @property
+    def batch(self) -> BatchedAdmittanceController:
+        """The batched controller whose row :attr:`index` this controller is."""
+        return self._batch
+
+    @property
+    def index(self) -> int:
+        return self._index
+
+    @property
+    def q_cmd(self) -> np.ndarray:
+        """Joint command θ_cmd (6,) [rad] (live view: copy it to keep a value)."""
+        return self.state.q_cmd
+
+    @property
+    def v_cmd(self) -> np.ndarray:
+        return self.state.v_cmd
+
+    @property
+    def a_cmd(self) -> np.ndarray:
+        return self.state.a_cmd
+
+    @property
+    def wrench(self) -> np.ndarray:
+        """Tip wrench ``[f, τ]`` (6,) of the last tick, world axes, on the peg (live view)."""
+        return self.state.wrench
+
+    @property
+    def ik_error(self) -> np.ndarray:
+        return self.state.ik_error
+
     def reset(self, q: np.ndarray) -> None:
         """Start from the measured joint angles at rest; re-tare the sensor."""
-        self.q_cmd = np.array(q, dtype=float)
-        self.v_cmd = np.zeros(6)
-        self.a_cmd = np.zeros(6)
-        self.wrench = np.zeros(6)
-        self.ik_error = np.zeros(6)
+        s = self.state
+        s.q_cmd[:] = np.asarray(q, dtype=float)
+        for a in (s.v_cmd, s.a_cmd, s.wrench, s.ik_error):
+            a[:] = 0.0
         self.admittance.reset()
         self.joint.reset()
         self.tare.reset()
@@ -101,54 +349,9 @@ class AdmittanceController:
         wrist_reading: np.ndarray,
         command: PoseCommand,
     ) -> np.ndarray:
-        """One control period: measured joints + raw wrist reading + command → torques (6,)."""
-        robot = self.robot
-        # 1. Tip wrench (eq. m_peg) at the measured configuration.
-        robot.update(q)
-        sensor_p, sensor_r = robot.sensor_pose()
-        tip_p, _ = robot.tip_pose()
-        tool = robot.tool
-        weight = tool_gravity_reading(tool.mass_kg, tool.com_in_sensor_m, sensor_r,
-                                      robot.gravity_vector)
-        tared = self.tare.apply(np.asarray(wrist_reading, dtype=float) - weight)
-        self.wrench = tip_wrench(tared, sensor_r, tip_p - sensor_p)
-
-        # 2. Admittance (eq. admmitance_formula), once the sensor is tared.
-        if self.tare.done:
-            delta = self.admittance.step(self.wrench)
-        else:
-            delta = self.admittance.displacement
-        target_p = command.position + delta[:3]
-        target_r = rotation_from_vector(delta[3:]) @ command.rotation
-        target_twist = command.twist + self.admittance.velocity
-
-        # 3. Inverse kinematics from the last joint command, rate-limited (Table I).
-        step_budget = self.velocity_limits * self.ts
-        q_cmd = self.q_cmd.copy()
-        rhs = np.empty((6, 2))
-        rhs[:, 1] = target_twist
-        for _ in range(self.config.ik_iterations):
-            robot.update(q_cmd)
-            p, r = robot.tip_pose()
-            rhs[:3, 0] = target_p - p
-            rhs[3:, 0] = rotation_error(target_r, r)
-            # One solve for the Newton step and the commanded joint velocity J⁻¹ (Ẋ_cmd + ΔẊ)
-            # (the velocity from the last iteration's Jacobian).
-            solution = _solve(robot.tip_jacobian(), rhs)
-            q_cmd += solution[:, 0]
-        self.ik_error = rhs[:, 0].copy()
-        dq_total = q_cmd - self.q_cmd
-        scale = np.min(step_budget / np.maximum(np.abs(dq_total), 1e-300))
-        if scale < 1.0:
-            q_cmd = self.q_cmd + dq_total * scale
-        q_cmd = np.clip(q_cmd, robot.lower_limits, robot.upper_limits)
-
-        v_cmd = solution[:, 1]
-        vscale = np.min(self.velocity_limits / np.maximum(np.abs(v_cmd), 1e-300))
-        if vscale < 1.0:
-            v_cmd = v_cmd * vscale
-        self.a_cmd = (v_cmd - self.v_cmd) / self.ts
-        self.q_cmd, self.v_cmd = q_cmd, v_cmd
-
-        # 4. Joint control.
-        return self.joint.torque(q, v, self.q_cmd, self.v_cmd, self.a_cmd)
+        """One control period: measured joints + raw wrist reading + command → torques (6,)
+        (a view of the batch's torque row, valid until the next tick)."""
+        return self._batch._tick(
+            self._active, q.reshape(1, 6), v.reshape(1, 6), wrist_reading.reshape(1, 6),
+            command.position.reshape(1, 3), command.rotation.reshape(1, 3, 3),
+            command.twist.reshape(1, 6), self._rows)[0]

@@ -33,12 +33,15 @@ length or the agent rate).
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import gymnasium as gym
+import numba
 import numpy as np
 
 from pih_gym import stiffness as st
+from pih_gym.control.controller import BatchedAdmittanceController
 from pih_gym.control.robot_model import rotation_error
 from pih_gym.control.trajectory import PoseCommand, VerticalApproach
 from pih_gym.envs.config import PegInHoleConfig
@@ -160,22 +163,20 @@ class PegInHoleEnv(gym.Env):
     def step(self, action: np.ndarray):
         if self._approach is None:
             raise RuntimeError("call reset() before step()")
+        self._begin_step(action)
+        stats = run_agent_ticks([self], self.loop.controller.batch, np.ones(1, dtype=bool))
+        return self._end_step(float(stats.peak_force[0]), float(stats.mean_force[0]),
+                              bool(stats.diverged[0]))
+
+    def _begin_step(self, action: np.ndarray) -> None:
+        """Set K from the action (validates: NaN/inf raise; clips)."""
+        self.loop.controller.set_stiffness(self.config.action.to_stiffness(action))
+
+    def _end_step(self, peak_force: float, mean_force: float, diverged: bool):
+        """Reward, termination and observation after the agent step's ticks: ``peak_force``
+        and ``mean_force`` of the measured tip force [N] over them, ``diverged`` if the
+        physics blew up."""
         cfg = self.config
-        stiffness = cfg.action.to_stiffness(action)  # validates: NaN/inf raise, clips
-        self.loop.controller.set_stiffness(stiffness)
-        peak_force = 0.0
-        force_sum = 0.0
-        ticks = 0
-        diverged = False
-        for _ in range(cfg.control_steps_per_action):
-            if not self.loop.tick(self._approach(self.loop.time_s - self._t0)):
-                diverged = True
-                break
-            force = float(np.linalg.norm(self.loop.controller.wrench[:3]))
-            peak_force = max(peak_force, force)
-            force_sum += force
-            ticks += 1
-        mean_force = force_sum / max(ticks, 1)
         self._steps += 1
         self._max_force = max(self._max_force, peak_force)
         depth, lateral = self._tip_in_hole()
@@ -235,7 +236,8 @@ class PegInHoleEnv(gym.Env):
         scene = dataclasses.replace(cfg.scene, clearance_m=clearance_m)  # validates the value
         self.close()
         self.loop = ClosedLoop(scene, cfg.controller, cfg.sensor,
-                               stiffness=cfg.action.to_stiffness(np.zeros(cfg.action.size)))
+                               stiffness=cfg.action.to_stiffness(np.zeros(cfg.action.size)),
+                               admittance_controller=self.loop.controller)
 
     def _reset_episode_state(self) -> None:
         self._steps = 0
@@ -325,6 +327,98 @@ class PegInHoleEnv(gym.Env):
             "diverged": bool(self._diverged),
             "mujoco_warnings": self.loop.plant.warning_counts(),
         }
+
+
+@dataclass
+class TickStats:
+    """What the env needs from the ticks of one agent step, per env (n,)."""
+
+    peak_force: np.ndarray  # largest measured tip force |f| [N]
+    mean_force: np.ndarray  # its mean over the ticks run [N]
+    diverged: np.ndarray  # bool: the physics blew up (the remaining ticks were not run)
+
+
+@numba.njit(cache=True)
+def _vertical_commands(active, ticks, ts, t0, start_z, final_z, speed, hold, cmd_pos,
+                       cmd_twist):
+    """:class:`VerticalApproach` of every active env at its time ``t = ticks·Ts − t0``:
+    ``z = max(z0 − speed (t − hold), z_final)`` after ``hold``, twist ``−speed`` while moving
+    (the same float operations as the class, so the same bits)."""
+    for i in range(ticks.shape[0]):
+        if not active[i]:
+            continue
+        t = ticks[i] * ts - t0[i]
+        cmd_twist[i, 2] = 0.0
+        cmd_pos[i, 2] = start_z[i]
+        if t > hold[i]:
+            z = start_z[i] - speed[i] * (t - hold[i])
+            if z > final_z[i]:
+                cmd_twist[i, 2] = -speed[i]
+            cmd_pos[i, 2] = max(z, final_z[i])
+
+
+@numba.njit(cache=True)
+def _accumulate_force(active, wrench, peak, total, count):
+    """Peak, sum and count of ``|f|`` of the active envs' tip wrenches (n, 6)."""
+    for i in range(wrench.shape[0]):
+        if not active[i]:
+            continue
+        f = np.sqrt(wrench[i, 0] * wrench[i, 0] + wrench[i, 1] * wrench[i, 1]
+                    + wrench[i, 2] * wrench[i, 2])
+        peak[i] = max(peak[i], f)
+        total[i] += f
+        count[i] += 1
+
+
+def run_agent_ticks(envs: list[PegInHoleEnv], batch: BatchedAdmittanceController,
+                    stepping: np.ndarray) -> TickStats:
+    """Run ``control_steps_per_action`` ticks of the envs with ``stepping[i]`` in lock-step:
+    one batched controller call for all of them per tick, then each plant.
+
+    ``envs[i]``'s controller must be row ``i`` of ``batch``. Each env's vertical command is
+    evaluated exactly as :class:`VerticalApproach` does, at its own episode time. An env whose
+    physics diverges stops ticking (as a lone env's step loop stops).
+    """
+    n = len(envs)
+    cfg = envs[0].config
+    ts = cfg.controller.sampling_time_s
+    q, v, reading = np.zeros((n, 6)), np.zeros((n, 6)), np.zeros((n, 6))
+    cmd_pos, cmd_rot, cmd_twist = np.zeros((n, 3)), np.zeros((n, 3, 3)), np.zeros((n, 6))
+    start_z, final_z, speed, hold, t0 = (np.zeros(n) for _ in range(5))
+    ticks = np.zeros(n, dtype=np.int64)
+    for i, env in enumerate(envs):
+        a = env._approach
+        if a is not None:
+            cmd_pos[i], cmd_rot[i] = a.start_position, a.rotation
+            start_z[i], final_z[i], speed[i], hold[i] = (a.start_position[2], a.final_z_m,
+                                                         a.speed_m_s, a.hold_s)
+        t0[i], ticks[i] = env._t0, env.loop.ticks
+    active = np.array(stepping, dtype=bool)
+    peak, total = np.zeros(n), np.zeros(n)
+    count = np.zeros(n, dtype=np.int64)
+    diverged = np.zeros(n, dtype=bool)
+    loops = [env.loop for env in envs]
+    plants = [loop.plant for loop in loops]
+    index = list(np.flatnonzero(active))
+    wrench = batch.commands.wrench
+    for _ in range(cfg.control_steps_per_action):
+        if not index:
+            break
+        _vertical_commands(active, ticks, ts, t0, start_z, final_z, speed, hold, cmd_pos,
+                           cmd_twist)
+        for i in index:
+            plants[i].read_robot_interface(q[i], v[i], reading[i])
+        torques = batch.tick(q, v, reading, cmd_pos, cmd_rot, cmd_twist, active)
+        for i in index:
+            ticks[i] += 1
+            loops[i].ticks += 1
+            if not plants[i].step(torques[i]):
+                diverged[i] = True
+                active[i] = False
+        if diverged.any():
+            index = [i for i in index if active[i]]
+        _accumulate_force(active, wrench, peak, total, count)
+    return TickStats(peak, total / np.maximum(count, 1), diverged)
 
 
 def _flatten(config: PegInHoleConfig) -> dict[str, Any]:

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import mujoco
+import numba
 import numpy as np
 
 from pih_gym.config import SceneConfig, SensorConfig, substeps_per_tick
@@ -40,6 +41,52 @@ WARNING_NAMES: dict[int, str] = {
 }
 #: Joint speed [rad/s] above which the simulation is declared diverged.
 DIVERGED_JOINT_SPEED_RAD_S = 100.0
+
+
+@numba.njit(cache=True)
+def _prepare_step(tau, limits, ctrl, qpos, qvel, qpos_saved, qvel_saved):
+    """Saturate ``tau`` into ``ctrl`` and save the state; False if ``tau`` is not finite."""
+    for k in range(tau.shape[0]):
+        if not np.isfinite(tau[k]):
+            return False
+    for k in range(tau.shape[0]):
+        ctrl[k] = min(max(tau[k], -limits[k]), limits[k])
+    qpos_saved[:] = qpos
+    qvel_saved[:] = qvel
+    return True
+
+
+@numba.njit(cache=True)
+def _state_is_bad(qpos, qvel, speed_limit):
+    """Any non-finite joint value, or a joint speed above ``speed_limit``: one pass."""
+    for k in range(qpos.shape[0]):
+        if not np.isfinite(qpos[k]):
+            return True
+    for k in range(qvel.shape[0]):
+        if not abs(qvel[k]) <= speed_limit:  # also NaN
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _read_interface(qpos, qvel, sensordata, force_adr, torque_adr, noise, noise_std, bias,
+                    q_out, v_out, reading_out):
+    q_out[:] = qpos
+    v_out[:] = qvel
+    _sensor_reading(sensordata, force_adr, torque_adr, noise, noise_std, bias, reading_out)
+
+
+@numba.njit(cache=True)
+def _sensor_reading(sensordata, force_adr, torque_adr, noise, noise_std, bias, out):
+    """``out = −[force, torque] + noise · std + bias`` (``noise`` None: no noise)."""
+    for k in range(3):
+        out[k] = -sensordata[force_adr + k]
+        out[3 + k] = -sensordata[torque_adr + k]
+    if noise is not None:
+        for k in range(6):
+            out[k] += noise[k] * noise_std[k]
+    for k in range(6):
+        out[k] += bias[k]
 
 
 @dataclass(frozen=True)
@@ -119,10 +166,33 @@ class Plant:
         self._noise_std = np.repeat(
             [self.sensor.force_noise_std_n, self.sensor.torque_noise_std_nm], 3
         )
+        self._noisy = bool(np.any(self._noise_std > 0.0))
+        self._qpos_saved = np.zeros(self.model.nq)
+        self._qvel_saved = np.zeros(self.model.nv)
+        self._noise = np.zeros(6)
+        self._bind_data()
         self.diverged = False
         self._renderer: mujoco.Renderer | None = None
         self._renderer_size = (0, 0)
         self.reset()
+
+    _DATA_VIEWS = ("_qpos", "_qvel", "_ctrl", "_sensordata", "_badqacc")
+
+    def _bind_data(self) -> None:
+        """Views of the MjData arrays the tick touches (each attribute access costs ~0.1 µs)
+        and the live counter of instability warnings."""
+        self._qpos, self._qvel, self._ctrl = self.data.qpos, self.data.qvel, self.data.ctrl
+        self._sensordata = self.data.sensordata
+        self._badqacc = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+
+    def __getstate__(self) -> dict:
+        attributes = {k: v for k, v in self.__dict__.items() if k not in self._DATA_VIEWS}
+        attributes["_renderer"] = None
+        return attributes
+
+    def __setstate__(self, attributes: dict) -> None:
+        self.__dict__.update(attributes)
+        self._bind_data()
 
     @staticmethod
     def robot_description(scene: SceneConfig | None = None) -> str:
@@ -155,25 +225,23 @@ class Plant:
         a MuJoCo instability warning, or joint speeds above 100 rad/s) the state is reset to
         the last finite state and :attr:`diverged` stays True until :meth:`reset`.
         """
-        tau = np.asarray(joint_torques, dtype=float)
-        if tau.shape != (6,) or not np.all(np.isfinite(tau)):
+        tau = joint_torques
+        if not (isinstance(tau, np.ndarray) and tau.dtype == np.float64 and tau.shape == (6,)):
+            tau = np.asarray(joint_torques, dtype=float)
+        if tau.shape != (6,) or not _prepare_step(tau, self._torque_limits, self._ctrl,
+                                                  self._qpos, self._qvel, self._qpos_saved,
+                                                  self._qvel_saved):
             raise ValueError(f"joint_torques must be 6 finite values, got {joint_torques!r}")
         if self.diverged:
             return False
-        self.data.ctrl[:] = np.clip(tau, -self._torque_limits, self._torque_limits)
-        warnings_before = int(self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number)
-        qpos, qvel = self.data.qpos.copy(), self.data.qvel.copy()
+        warnings_before = self._badqacc.number
+        model, data = self.model, self.data
         for _ in range(self.substeps):
-            mujoco.mj_step(self.model, self.data)
-        bad = (
-            int(self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number) > warnings_before
-            or not np.all(np.isfinite(self.data.qpos))
-            or not np.all(np.isfinite(self.data.qvel))
-            or float(np.max(np.abs(self.data.qvel))) > DIVERGED_JOINT_SPEED_RAD_S
-        )
-        if bad:
+            mujoco.mj_step(model, data)
+        if self._badqacc.number > warnings_before or _state_is_bad(
+                self._qpos, self._qvel, DIVERGED_JOINT_SPEED_RAD_S):
             self.diverged = True
-            self.data.qpos[:], self.data.qvel[:] = qpos, qvel
+            self._qpos[:], self._qvel[:] = self._qpos_saved, self._qvel_saved
             self.data.qacc[:] = 0.0
             mujoco.mj_forward(self.model, self.data)
             return False
@@ -216,6 +284,7 @@ class Plant:
                              f"got {noise_std!r}, {bias!r}")
         self._noise_std = noise_std
         self._bias = bias
+        self._noisy = bool(np.any(noise_std > 0.0))
 
     def set_friction(self, mu: float) -> None:
         """Coulomb friction coefficient of every peg–plate contact pair."""
@@ -224,26 +293,47 @@ class Plant:
         self.model.pair_friction[:, :2] = mu
 
     # ------------------------------------------------------------------ robot interface
-    def joint_positions(self) -> np.ndarray:
-        """Joint angles θ [rad] (encoders), shape (6,)."""
-        return self.data.qpos.copy()
+    def joint_positions(self, out: np.ndarray | None = None) -> np.ndarray:
+        """Joint angles θ [rad] (encoders), shape (6,): a copy, or written into ``out``."""
+        if out is None:
+            return self._qpos.copy()
+        out[:] = self._qpos
+        return out
 
-    def joint_velocities(self) -> np.ndarray:
-        """Joint velocities θ̇ [rad/s], shape (6,)."""
-        return self.data.qvel.copy()
+    def joint_velocities(self, out: np.ndarray | None = None) -> np.ndarray:
+        """Joint velocities θ̇ [rad/s], shape (6,): a copy, or written into ``out``."""
+        if out is None:
+            return self._qvel.copy()
+        out[:] = self._qvel
+        return out
 
-    def wrist_reading(self) -> np.ndarray:
-        """Raw wrist F/T reading ``[f (N), τ (N·m)]`` in the sensor frame, with bias and noise.
+    def wrist_reading(self, out: np.ndarray | None = None) -> np.ndarray:
+        """Raw wrist F/T reading ``[f (N), τ (N·m)]`` in the sensor frame, with bias and noise
+        (a new array, or written into ``out`` (6,)).
 
         The wrench the tool exerts on the sensor (see the module docstring); includes the tool's
-        weight, so a controller must tare it.
+        weight, so a controller must tare it. The noise is ``std · z`` with ``z`` standard
+        normal draws from the plant's generator (6 per reading, none when every std is 0).
         """
-        raw = np.empty(6)
-        raw[:3] = -self.data.sensordata[self._force_adr : self._force_adr + 3]
-        raw[3:] = -self.data.sensordata[self._torque_adr : self._torque_adr + 3]
-        if np.any(self._noise_std > 0.0):
-            raw += self._rng.normal(0.0, 1.0, 6) * self._noise_std
-        return raw + self._bias
+        if out is None:
+            out = np.empty(6)
+        noise = None
+        if self._noisy:
+            noise = self._rng.standard_normal(out=self._noise)
+        _sensor_reading(self._sensordata, self._force_adr, self._torque_adr, noise,
+                        self._noise_std, self._bias, out)
+        return out
+
+    def read_robot_interface(self, q_out: np.ndarray, v_out: np.ndarray,
+                             reading_out: np.ndarray) -> None:
+        """:meth:`joint_positions`, :meth:`joint_velocities` and :meth:`wrist_reading` (in
+        this order, same noise draws) into the three (6,) arrays, in one call."""
+        noise = None
+        if self._noisy:
+            noise = self._rng.standard_normal(out=self._noise)
+        _read_interface(self._qpos, self._qvel, self._sensordata, self._force_adr,
+                        self._torque_adr, noise, self._noise_std, self._bias, q_out, v_out,
+                        reading_out)
 
     # ------------------------------------------------------------------ privileged
     def tip_pose(self) -> tuple[np.ndarray, np.ndarray]:
