@@ -7,14 +7,22 @@ and on the default env's scene and settings:
   peg pressed on the plate (``plate``) and inside the hole (``hole``): the physical limit;
 * ``tick_us`` — one full 1 kHz tick (sensors → controller → torques → physics), same states;
 * ``ratio`` — ``tick_us / bare_physics_us_per_tick``;
-* ``controller_breakdown_us`` — the controller's stages timed alone on a recorded state;
+* ``controller_breakdown_us`` — the controller's compiled stages (one batch of one env) timed
+  alone on a recorded state, each a Python call of the stage kernel (so each includes ~0.5–1 µs
+  of numba dispatch that the fused tick pays once);
+* ``tick_profile_us`` — where one full tick goes (plate case): the fused controller call, the
+  robot-interface reads, ``Plant.step`` and the bare physics inside it;
 * ``agent_steps_per_s`` and ``real_time_factor`` — ``env.step`` with the analytic policy;
-* ``batched`` — per-env tick cost of N = 1, 4, 16 envs stepped in lock-step
-  (``gymnasium.vector.SyncVectorEnv``: no batched controller yet), and the throughput of
-  ``AsyncVectorEnv`` with 2 workers against 1.
+* ``batched`` — per-env tick cost of N = 1, 4, 16 envs of the batched vector env
+  (:class:`~pih_gym.envs.vector.BatchedPegInHole`), the peg pressed on the plate, and its ratio
+  to ``bare_physics_us_per_tick["plate"]``; the throughput of ``AsyncVectorEnv`` and SB3's
+  ``SubprocVecEnv`` with 2 workers against 1.
 
 Every figure is the median of repeated runs; the spread (max/min of the repeats) is reported,
-so noisy numbers are visible. Compare ratios measured in one run, not absolute times.
+so noisy numbers are visible. In-process figures are CPU time of this process
+(``time.process_time``), so other jobs on the machine inflate them less than wall time would;
+the multi-process throughputs are wall time and mean little on a loaded machine. Compare
+ratios measured in one run, not absolute times.
 """
 
 from __future__ import annotations
@@ -33,11 +41,16 @@ import numpy as np
 
 from pih_gym import stiffness as st
 from pih_gym.config import SceneConfig
-from pih_gym.control.robot_model import rotation_error, rotation_from_vector
 from pih_gym.control.trajectory import PoseCommand, VerticalApproach
-from pih_gym.control.wrench import tip_wrench, tool_gravity_reading
 from pih_gym.envs.config import PegInHoleConfig
 from pih_gym.loop import ClosedLoop
+
+
+def _cpu_clock() -> float:
+    """This process's CPU time [s]: in-process timings count only the cycles this process
+    got, so they stay comparable when other jobs load the machine (its caches and memory
+    bandwidth are still shared: the figures are still noisier than on a quiet machine)."""
+    return time.process_time()
 
 
 def _repeat(fn: Callable[[], float], repeats: int) -> dict[str, float]:
@@ -62,10 +75,10 @@ def _pressed_loop(hole_offset_m: tuple[float, float]) -> tuple[ClosedLoop, PoseC
 
 
 def _time_ticks(step: Callable[[], Any], ticks: int) -> float:
-    start = time.perf_counter()
+    start = _cpu_clock()
     for _ in range(ticks):
         step()
-    return (time.perf_counter() - start) / ticks * 1e6
+    return (_cpu_clock() - start) / ticks * 1e6
 
 
 def _measure_case(
@@ -87,7 +100,11 @@ def _measure_case(
     def physics_only() -> float:
         restore()
         n = plant.substeps
-        return _time_ticks(lambda: [mujoco.mj_step(model, data) for _ in range(n)], ticks)
+        start = _cpu_clock()
+        for _ in range(ticks):
+            for _ in range(n):
+                mujoco.mj_step(model, data)
+        return (_cpu_clock() - start) / ticks * 1e6
 
     def full_tick() -> float:
         restore()
@@ -111,51 +128,107 @@ def measure_ticks(ticks: int = 400, repeats: int = 7) -> dict[str, Any]:
 
 
 def measure_breakdown(repeats: int = 7, calls: int = 2000) -> dict[str, float]:
-    """Each controller stage alone, on the state of a pressed peg [µs per call]."""
+    """Each compiled controller stage alone, on the state of a pressed peg [µs per call]."""
+    from pih_gym.control.admittance import admittance_stage
+    from pih_gym.control.controller import ik_stage
+    from pih_gym.control.joint_control import joint_stage
+    from pih_gym.control.kinematics import chain_kinematics
+    from pih_gym.control.wrench import wrench_stage
+
     loop, command = _pressed_loop((0.005, 0.0))
     controller = loop.controller
-    robot = controller.robot
-    q = loop.plant.joint_positions()
-    v = loop.plant.joint_velocities()
-    reading = loop.plant.wrist_reading()
+    batch = controller.batch
+    robot, chain = batch.robot, batch.chain.arrays()
+    q = loop.plant.joint_positions().reshape(1, 6)
+    v = loop.plant.joint_velocities().reshape(1, 6)
+    reading = loop.plant.wrist_reading().reshape(1, 6)
+    cmd_p, cmd_r = command.position.reshape(1, 3), command.rotation.reshape(1, 3, 3)
+    cmd_tw = command.twist.reshape(1, 6)
+    kin = (np.empty((1, 3)), np.empty((1, 3, 3)), np.empty((1, 3)), np.empty((1, 3, 3)),
+           np.empty((1, 6, 6)), np.empty((1, 6)))
+    chain_kinematics(*chain, q, *kin)
+    tip_p, _, sensor_p, sensor_r, _, gravity = kin
+    active = np.ones(1, dtype=bool)
+    c, a, t, j = batch.commands, batch.admittance_state, batch.tare_state, batch.joint_state
+    adm, joint = controller.admittance, controller.joint
     tool = robot.tool
-    robot.update(q)
-    sensor_p, sensor_r = robot.sensor_pose()
-    tip_p, _ = robot.tip_pose()
-    wrench = controller.wrench.copy()
-    delta = controller.admittance.displacement.copy()
-    q_cmd = controller.q_cmd.copy()
+    ts = controller.ts
 
     def kinematics() -> None:
-        robot.update(q)
-        robot.sensor_pose()
-        robot.tip_pose()
+        chain_kinematics(*chain, q, *kin)
 
     def wrench_transform() -> None:
-        weight = tool_gravity_reading(tool.mass_kg, tool.com_in_sensor_m, sensor_r,
-                                      robot.gravity_vector)
-        tip_wrench(reading - weight, sensor_r, tip_p - sensor_p)
+        wrench_stage(active, reading, sensor_p, sensor_r, tip_p, tool.mass_kg,
+                     tool.com_in_sensor_m, robot.gravity_vector, batch.config.tare_ticks,
+                     t.total, t.count, t.offset, t.done, c.wrench)
 
     def admittance() -> None:
-        controller.admittance.step(wrench)
+        admittance_stage(active, c.wrench, adm.m_over_ts2, adm.d_over_ts, ts, a.displacement,
+                         a.velocity, a.acceleration, a.previous, a.system_inverse)
 
     def inverse_kinematics() -> None:
-        robot.update(q_cmd)
-        p, r = robot.tip_pose()
-        jac = robot.tip_jacobian()
-        target_r = rotation_from_vector(delta[3:]) @ command.rotation
-        error = np.concatenate([command.position + delta[:3] - p, rotation_error(target_r, r)])
-        np.linalg.solve(jac, error)
-        np.linalg.solve(jac, command.twist)
+        ik_stage(active, *chain[:5], cmd_p, cmd_r, cmd_tw, a.displacement, a.velocity,
+                 batch.config.ik_iterations, batch.velocity_limits, ts, robot.lower_limits,
+                 robot.upper_limits, c.q_cmd, c.v_cmd, c.a_cmd, c.ik_error)
 
     def joint_control() -> None:
-        controller.joint.torque(q, v, q_cmd, np.zeros(6), np.zeros(6))
+        joint_stage(active, q, v, c.q_cmd, c.v_cmd, c.a_cmd, gravity, joint.kp, joint.kd,
+                    joint.inertia, joint.torque_limits, joint.alpha, ts, False, j.disturbance,
+                    j.last_torque, j.last_velocity, j.started, j.saturated, batch.torques)
 
     stages = {"kinematics": kinematics, "wrench_transform": wrench_transform,
               "admittance": admittance, "inverse_kinematics": inverse_kinematics,
               "joint_control": joint_control}
     return {name: _repeat(lambda fn=fn: _time_ticks(fn, calls), repeats)["median"]
             for name, fn in stages.items()}
+
+
+def measure_tick_profile(repeats: int = 7, calls: int = 2000) -> dict[str, float]:
+    """Where a full tick goes, peg on the plate [µs per call]: the fused controller call, the
+    robot-interface reads, ``Plant.step`` (physics included) and the bare physics."""
+    import mujoco
+
+    loop, command = _pressed_loop((0.005, 0.0))
+    plant, controller = loop.plant, loop.controller
+    q, v, reading = np.zeros(6), np.zeros(6), np.zeros(6)
+    plant.joint_positions(q)
+    plant.joint_velocities(v)
+    plant.wrist_reading(reading)
+    data = plant.data
+    snapshot = (data.qpos.copy(), data.qvel.copy(), data.time)
+    tau = controller.tick(q, v, reading, command).copy()
+
+    def restore() -> None:
+        data.qpos[:], data.qvel[:] = snapshot[:2]
+        data.time = snapshot[2]
+        mujoco.mj_forward(plant.model, data)
+
+    def read_interface() -> None:
+        plant.joint_positions(q)
+        plant.joint_velocities(v)
+        plant.wrist_reading(reading)
+
+    def plant_step() -> float:
+        restore()
+        return _time_ticks(lambda: plant.step(tau), calls // 4)
+
+    def bare() -> float:
+        restore()
+        n = plant.substeps
+        start = _cpu_clock()
+        for _ in range(calls // 4):
+            for _ in range(n):
+                mujoco.mj_step(plant.model, data)
+        return (_cpu_clock() - start) / (calls // 4) * 1e6
+
+    return {
+        "controller_tick": _repeat(lambda: _time_ticks(
+            lambda: controller.tick(q, v, reading, command), calls), repeats)["median"],
+        "robot_interface_reads": _repeat(lambda: _time_ticks(read_interface, calls),
+                                         repeats)["median"],
+        "plant_step": _repeat(plant_step, repeats)["median"],
+        "bare_physics": _repeat(bare, repeats)["median"],
+    }
 
 
 def measure_env(steps: int = 100, repeats: int = 3) -> dict[str, float]:
@@ -170,13 +243,13 @@ def measure_env(steps: int = 100, repeats: int = 3) -> dict[str, float]:
 
     def run() -> float:
         obs, _ = env.reset(seed=0, options={"hole_offset": (0.005, 0.0)})
-        start = time.perf_counter()
+        start = _cpu_clock()
         for _ in range(steps):
             action, _ = policy.predict(obs)
             obs, _, terminated, truncated, _ = env.step(action)
             if terminated or truncated:
                 obs, _ = env.reset(seed=1, options={"hole_offset": (0.005, 0.0)})
-        return (time.perf_counter() - start) / steps * 1e6
+        return (_cpu_clock() - start) / steps * 1e6
 
     result = _repeat(run, repeats)
     dt = env.unwrapped.dt
@@ -194,35 +267,75 @@ def _make_env() -> Any:
     return gym.make("pih_gym/PegInHole-v0")
 
 
-def measure_batched(sizes: tuple[int, ...] = (1, 4, 16), steps: int = 20) -> dict[str, Any]:
-    """Lock-step vector envs: per-env tick cost, and AsyncVectorEnv on 2 workers vs 1."""
+#: Agent steps run before timing a vector env, so the pegs are pressed on the plate.
+WARMUP_STEPS = 10
+#: Hole offset of the timed vector-env episodes: the peg lands on the plate.
+PLATE_OFFSET = (0.005, 0.0)
+
+
+def _time_vector_steps(step: Callable[[], Any], steps: int) -> float:
+    start = _cpu_clock()
+    for _ in range(steps):
+        step()
+    return _cpu_clock() - start
+
+
+def measure_batched(sizes: tuple[int, ...] = (1, 4, 16), steps: int = 20,
+                    repeats: int = 3) -> dict[str, Any]:
+    """The batched vector env: per-env tick cost with the pegs on the plate (median of
+    ``repeats`` runs of ``steps`` agent steps, each after ``WARMUP_STEPS`` from a reset); and
+    AsyncVectorEnv / SubprocVecEnv on 2 workers vs 1 (same measure, separate processes)."""
     import gymnasium as gym
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    from pih_gym.envs.vector import BatchedPegInHole
 
     ticks_per_step = PegInHoleConfig().control_steps_per_action
+    options = {"hole_offset": PLATE_OFFSET}
     out: dict[str, Any] = {}
     for n in sizes:
-        envs = gym.vector.SyncVectorEnv([_make_env] * n)
-        envs.reset(seed=0)
-        actions = np.zeros((n, 15), np.float32)
-        start = time.perf_counter()
-        for _ in range(steps):
-            envs.step(actions)
-        elapsed = time.perf_counter() - start
+        envs = BatchedPegInHole(n)
+        actions = np.zeros((n, envs.single_action_space.shape[0]), np.float32)
+
+        def run(envs=envs, actions=actions, n=n) -> float:
+            envs.reset(seed=0, options=options)
+            for _ in range(WARMUP_STEPS):
+                envs.step(actions)
+            elapsed = _time_vector_steps(lambda: envs.step(actions), steps)
+            return elapsed / (steps * n * ticks_per_step) * 1e6
+
+        result = _repeat(run, repeats)
         envs.close()
-        out[str(n)] = {"per_env_tick_us": elapsed / (steps * n * ticks_per_step) * 1e6,
-                       "env_ticks_per_s": steps * n * ticks_per_step / elapsed}
-    throughput = {}
-    for workers in (1, 2):
-        envs = gym.vector.AsyncVectorEnv([_make_env] * workers, context="spawn")
-        envs.reset(seed=0)
+        out[str(n)] = {"per_env_tick_us": result["median"], "spread": result["spread"],
+                       "env_ticks_per_s": 1e6 / result["median"]}
+
+    def throughput(make_vec: Callable[[int], Any], workers: int, sb3: bool) -> float:
+        envs = make_vec(workers)
         actions = np.zeros((workers, 15), np.float32)
-        start = time.perf_counter()
+        if sb3:
+            envs.env_method("reset", seed=0, options=options)
+            step = lambda: envs.step(actions)  # noqa: E731
+        else:
+            envs.reset(seed=0, options=options)
+            step = lambda: envs.step(actions)  # noqa: E731
+        for _ in range(WARMUP_STEPS):
+            step()
+        start = time.perf_counter()  # wall time: the work is in the worker processes
         for _ in range(steps):
-            envs.step(actions)
-        throughput[workers] = steps * workers * ticks_per_step / (time.perf_counter() - start)
+            step()
+        rate = steps * workers * ticks_per_step / (time.perf_counter() - start)
         envs.close()
-    out["async_env_ticks_per_s"] = {str(w): t for w, t in throughput.items()}
-    out["async_speedup_2_vs_1"] = throughput[2] / throughput[1]
+        return rate
+
+    makers = {
+        "async": (lambda w: gym.vector.AsyncVectorEnv([_make_env] * w, context="spawn"), False),
+        "subproc": (lambda w: SubprocVecEnv([_make_env] * w, start_method="spawn"), True),
+    }
+    for name, (make_vec, sb3) in makers.items():
+        rates = {w: statistics.median(throughput(make_vec, w, sb3) for _ in range(repeats))
+                 for w in (1, 2)}
+        out[f"{name}_env_ticks_per_s"] = {str(w): r for w, r in rates.items()}
+        out[f"{name}_speedup_2_vs_1"] = rates[2] / rates[1]
     return out
 
 
@@ -230,10 +343,16 @@ def run_benchmark(quick: bool = False) -> dict[str, Any]:
     """All figures; ``quick`` shortens every measurement (for tests)."""
     ticks = measure_ticks(ticks=50 if quick else 400, repeats=3 if quick else 7)
     breakdown = measure_breakdown(repeats=3 if quick else 7, calls=200 if quick else 2000)
+    profile = measure_tick_profile(repeats=3 if quick else 7, calls=200 if quick else 2000)
     env = measure_env(steps=20 if quick else 100, repeats=1 if quick else 3)
-    batched = measure_batched(sizes=(1, 4) if quick else (1, 4, 16), steps=3 if quick else 20)
-    return {**ticks, "controller_breakdown_us": breakdown, **env, "batched": batched,
-            "scene": repr(SceneConfig())}
+    batched = measure_batched(sizes=(1, 4) if quick else (1, 4, 16), steps=2 if quick else 20,
+                              repeats=1 if quick else 3)
+    for figures in batched.values():
+        if isinstance(figures, dict) and "per_env_tick_us" in figures:
+            figures["ratio_to_bare_plate"] = (figures["per_env_tick_us"]
+                                              / ticks["bare_physics_us_per_tick"]["plate"])
+    return {**ticks, "controller_breakdown_us": breakdown, "tick_profile_us": profile, **env,
+            "batched": batched, "scene": repr(SceneConfig())}
 
 
 def format_table(result: dict[str, Any]) -> str:
@@ -246,13 +365,22 @@ def format_table(result: dict[str, Any]) -> str:
     for stage, us in result["controller_breakdown_us"].items():
         lines.append(f"| {stage} | {us:.1f} |")
     lines.append("")
+    lines.append("| tick profile (plate) | µs |")
+    lines.append("|---|---|")
+    for part, us in result.get("tick_profile_us", {}).items():
+        lines.append(f"| {part} | {us:.1f} |")
+    lines.append("")
     lines.append(f"agent_steps_per_s {result['agent_steps_per_s']:.1f}, real_time_factor "
                  f"{result['real_time_factor']:.2f}")
     for n, figures in result["batched"].items():
         if isinstance(figures, dict) and "per_env_tick_us" in figures:
-            lines.append(f"batched N={n}: {figures['per_env_tick_us']:.1f} µs per env tick")
-    lines.append(f"AsyncVectorEnv 2 workers vs 1: "
-                 f"{result['batched']['async_speedup_2_vs_1']:.2f}x")
+            lines.append(f"batched N={n}: {figures['per_env_tick_us']:.1f} µs per env tick"
+                         f" ({figures.get('ratio_to_bare_plate', float('nan')):.2f}x bare "
+                         f"physics on the plate)")
+    for name in ("async", "subproc"):
+        if f"{name}_speedup_2_vs_1" in result["batched"]:
+            lines.append(f"{name} 2 workers vs 1: "
+                         f"{result['batched'][f'{name}_speedup_2_vs_1']:.2f}x")
     return "\n".join(lines)
 
 
