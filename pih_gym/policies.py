@@ -254,6 +254,10 @@ def _model_path(name_or_path: str | Path) -> Path:
     path = Path(name_or_path)
     if path.is_file():
         return path
+    if path.is_dir():  # a run, checkpoint or pretrained directory: its model.zip
+        if (path / "model.zip").is_file():
+            return path / "model.zip"
+        raise FileNotFoundError(f"directory {str(name_or_path)!r} holds no model.zip")
     if path.suffix != ".zip" and path.with_suffix(".zip").is_file():
         return path.with_suffix(".zip")
     if path.suffix == ".zip" or len(path.parts) > 1:

@@ -376,6 +376,11 @@ def test_trained_model_runs_in_the_evaluation(ppo_run):
                        locations=[(0.0, 0.0), (3.0, 2.0)], progress=False, record_location=None)
     run_name = result.model_path.parent.name  # a run's model.zip is labelled by its directory
     assert [r.policy for r in results] == [run_name, run_name, "analytic", "analytic"]
+    by_directory = evaluate([result.run_dir], pegs=[20], trials=1, env_kwargs=SHORT,
+                            locations=[(3.0, 2.0)], progress=False, record_location=None)
+    assert by_directory[0].policy == run_name  # a directory means its model.zip
+    with pytest.raises(FileNotFoundError, match=r"holds no model\.zip"):
+        evaluate([result.run_dir / "logs"], progress=False)
 
 
 # ----------------------------------------------------------------------------- atomicity
