@@ -14,9 +14,11 @@ and on the default env's scene and settings:
   robot-interface reads, ``Plant.step`` and the bare physics inside it;
 * ``agent_steps_per_s`` and ``real_time_factor`` — ``env.step`` with the analytic policy;
 * ``batched`` — per-env tick cost of N = 1, 4, 16 envs of the batched vector env
-  (:class:`~pih_gym.envs.vector.BatchedPegInHole`), the peg pressed on the plate, and its ratio
-  to ``bare_physics_us_per_tick["plate"]``; the throughput of ``AsyncVectorEnv`` and SB3's
-  ``SubprocVecEnv`` with 2 workers against 1.
+  (:class:`~pih_gym.envs.vector.BatchedPegInHole`: whole agent steps, env code included) with
+  the pegs pressed on the plate, and its ratio to the bare physics of the same ticks (the
+  recorded trajectories replayed with ``mj_step`` alone: the env's contact states differ from
+  the pressed state of ``bare_physics_us_per_tick``); the throughput of ``AsyncVectorEnv`` and
+  SB3's ``SubprocVecEnv`` with 2 workers against 1.
 
 Every figure is the median of repeated runs; the spread (max/min of the repeats) is reported,
 so noisy numbers are visible. In-process figures are CPU time of this process
@@ -280,6 +282,49 @@ def _time_vector_steps(step: Callable[[], Any], steps: int) -> float:
     return _cpu_clock() - start
 
 
+def _replayed_physics_us(envs: Any, step: Callable[[], Any], steps: int) -> float:
+    """Bare physics of the very trajectories a vector env runs [µs per env tick]: ``steps``
+    calls of ``step`` record every plant's state and applied torques; the physics is then
+    replayed alone (``mj_step`` only, envs interleaved tick by tick as in the env) and timed.
+    The env is deterministic, so the replay is the same trajectory."""
+    import copy
+
+    import mujoco
+
+    plants = [env.loop.plant for env in envs.envs]
+    start = [copy.deepcopy(p.data) for p in plants]
+    controls: list[list[np.ndarray]] = [[] for _ in plants]
+    originals = [p.step for p in plants]
+
+    def recorder(i: int) -> Callable[[np.ndarray], bool]:
+        def record(tau: np.ndarray) -> bool:
+            ok = originals[i](tau)
+            controls[i].append(plants[i].data.ctrl.copy())
+            return ok
+        return record
+
+    for i, plant in enumerate(plants):
+        plant.step = recorder(i)
+    try:
+        for _ in range(steps):
+            step()
+    finally:
+        for plant in plants:
+            del plant.step
+    models = [p.model for p in plants]
+    substeps = plants[0].substeps
+    ticks = min(len(c) for c in controls)
+    elapsed = 0.0
+    for t in range(ticks):
+        for i, data in enumerate(start):
+            data.ctrl[:] = controls[i][t]
+            begin = _cpu_clock()
+            for _ in range(substeps):
+                mujoco.mj_step(models[i], data)
+            elapsed += _cpu_clock() - begin
+    return elapsed / (ticks * len(plants)) * 1e6
+
+
 def measure_batched(sizes: tuple[int, ...] = (1, 4, 16), steps: int = 20,
                     repeats: int = 3) -> dict[str, Any]:
     """The batched vector env: per-env tick cost with the pegs on the plate (median of
@@ -297,17 +342,25 @@ def measure_batched(sizes: tuple[int, ...] = (1, 4, 16), steps: int = 20,
         envs = BatchedPegInHole(n)
         actions = np.zeros((n, envs.single_action_space.shape[0]), np.float32)
 
-        def run(envs=envs, actions=actions, n=n) -> float:
+        def warm_up(envs=envs, actions=actions) -> None:
             envs.reset(seed=0, options=options)
             for _ in range(WARMUP_STEPS):
                 envs.step(actions)
+
+        def run(envs=envs, actions=actions, n=n) -> float:
+            warm_up()
             elapsed = _time_vector_steps(lambda: envs.step(actions), steps)
             return elapsed / (steps * n * ticks_per_step) * 1e6
 
         result = _repeat(run, repeats)
+        warm_up()
+        physics = _repeat(lambda envs=envs, actions=actions: _replayed_physics_us(
+            envs, lambda: envs.step(actions), steps), repeats)
         envs.close()
         out[str(n)] = {"per_env_tick_us": result["median"], "spread": result["spread"],
-                       "env_ticks_per_s": 1e6 / result["median"]}
+                       "env_ticks_per_s": 1e6 / result["median"],
+                       "physics_us_per_env_tick": physics["median"],
+                       "ratio_to_physics": result["median"] / physics["median"]}
 
     def throughput(make_vec: Callable[[int], Any], workers: int, sb3: bool) -> float:
         envs = make_vec(workers)
@@ -347,10 +400,6 @@ def run_benchmark(quick: bool = False) -> dict[str, Any]:
     env = measure_env(steps=20 if quick else 100, repeats=1 if quick else 3)
     batched = measure_batched(sizes=(1, 4) if quick else (1, 4, 16), steps=2 if quick else 20,
                               repeats=1 if quick else 3)
-    for figures in batched.values():
-        if isinstance(figures, dict) and "per_env_tick_us" in figures:
-            figures["ratio_to_bare_plate"] = (figures["per_env_tick_us"]
-                                              / ticks["bare_physics_us_per_tick"]["plate"])
     return {**ticks, "controller_breakdown_us": breakdown, "tick_profile_us": profile, **env,
             "batched": batched, "scene": repr(SceneConfig())}
 
@@ -374,9 +423,9 @@ def format_table(result: dict[str, Any]) -> str:
                  f"{result['real_time_factor']:.2f}")
     for n, figures in result["batched"].items():
         if isinstance(figures, dict) and "per_env_tick_us" in figures:
-            lines.append(f"batched N={n}: {figures['per_env_tick_us']:.1f} µs per env tick"
-                         f" ({figures.get('ratio_to_bare_plate', float('nan')):.2f}x bare "
-                         f"physics on the plate)")
+            lines.append(f"batched N={n}: {figures['per_env_tick_us']:.1f} µs per env tick, "
+                         f"physics of the same ticks {figures['physics_us_per_env_tick']:.1f} µs"
+                         f" (ratio {figures['ratio_to_physics']:.2f})")
     for name in ("async", "subproc"):
         if f"{name}_speedup_2_vs_1" in result["batched"]:
             lines.append(f"{name} 2 workers vs 1: "

@@ -399,20 +399,24 @@ def run_agent_ticks(envs: list[PegInHoleEnv], batch: BatchedAdmittanceController
     diverged = np.zeros(n, dtype=bool)
     loops = [env.loop for env in envs]
     plants = [loop.plant for loop in loops]
-    index = list(np.flatnonzero(active))
+    index = [int(i) for i in np.flatnonzero(active)]
     wrench = batch.commands.wrench
+    torques = batch.torques
+    # Per-env row views, made once (indexing costs ~0.2 µs a row per tick otherwise).
+    rows = [(plants[i], q[i], v[i], reading[i], torques[i]) for i in range(n)]
     for _ in range(cfg.control_steps_per_action):
         if not index:
             break
         _vertical_commands(active, ticks, ts, t0, start_z, final_z, speed, hold, cmd_pos,
                            cmd_twist)
         for i in index:
-            plants[i].read_robot_interface(q[i], v[i], reading[i])
-        torques = batch.tick(q, v, reading, cmd_pos, cmd_rot, cmd_twist, active)
+            plant, qi, vi, ri, _ = rows[i]
+            plant.read_robot_interface(qi, vi, ri)
+        batch.tick(q, v, reading, cmd_pos, cmd_rot, cmd_twist, active)
+        ticks[index] += 1
         for i in index:
-            ticks[i] += 1
             loops[i].ticks += 1
-            if not plants[i].step(torques[i]):
+            if not rows[i][0].step(rows[i][4]):
                 diverged[i] = True
                 active[i] = False
         if diverged.any():
