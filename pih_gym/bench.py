@@ -352,15 +352,21 @@ def measure_batched(sizes: tuple[int, ...] = (1, 4, 16), steps: int = 20,
             elapsed = _time_vector_steps(lambda: envs.step(actions), steps)
             return elapsed / (steps * n * ticks_per_step) * 1e6
 
-        result = _repeat(run, repeats)
-        warm_up()
-        physics = _repeat(lambda envs=envs, actions=actions: _replayed_physics_us(
-            envs, lambda: envs.step(actions), steps), repeats)
+        # Each timed run is paired with a replay of its physics right after it, so the ratio
+        # of a pair sees the same machine load; the figures are medians over the pairs.
+        totals, physics = [], []
+        for _ in range(repeats):
+            totals.append(run())
+            warm_up()
+            physics.append(_replayed_physics_us(envs, lambda envs=envs, actions=actions:
+                                                envs.step(actions), steps))
         envs.close()
-        out[str(n)] = {"per_env_tick_us": result["median"], "spread": result["spread"],
-                       "env_ticks_per_s": 1e6 / result["median"],
-                       "physics_us_per_env_tick": physics["median"],
-                       "ratio_to_physics": result["median"] / physics["median"]}
+        total = statistics.median(totals)
+        out[str(n)] = {"per_env_tick_us": total, "spread": max(totals) / min(totals),
+                       "env_ticks_per_s": 1e6 / total,
+                       "physics_us_per_env_tick": statistics.median(physics),
+                       "ratio_to_physics": statistics.median(
+                           t / p for t, p in zip(totals, physics, strict=True))}
 
     def throughput(make_vec: Callable[[int], Any], workers: int, sb3: bool) -> float:
         envs = make_vec(workers)
@@ -399,7 +405,7 @@ def run_benchmark(quick: bool = False) -> dict[str, Any]:
     profile = measure_tick_profile(repeats=3 if quick else 7, calls=200 if quick else 2000)
     env = measure_env(steps=20 if quick else 100, repeats=1 if quick else 3)
     batched = measure_batched(sizes=(1, 4) if quick else (1, 4, 16), steps=2 if quick else 20,
-                              repeats=1 if quick else 3)
+                              repeats=1 if quick else 5)
     return {**ticks, "controller_breakdown_us": breakdown, "tick_profile_us": profile, **env,
             "batched": batched, "scene": repr(SceneConfig())}
 

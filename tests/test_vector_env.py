@@ -123,3 +123,13 @@ def test_sb3_adapter_same_step_autoreset_and_a_short_ppo_learn():
     model.learn(total_timesteps=256)
     assert model.num_timesteps >= 256
     venv.close()
+
+
+def test_exported_from_the_envs_package():
+    import pih_gym.envs as envs
+
+    assert envs.BatchedPegInHole is BatchedPegInHole
+    assert envs.BatchedPegInHoleVecEnv is BatchedPegInHoleVecEnv
+    assert envs.PegInHoleEnv is PegInHoleEnv
+    with pytest.raises(AttributeError, match="nope"):
+        envs.nope  # noqa: B018
