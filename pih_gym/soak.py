@@ -16,7 +16,9 @@ every mode. It reports
 
 Episodes are short so that 10,000 of them fit in well under an hour: they start 0.5 mm above the
 nominal surface (``start_height_m``; the env's default is 2 mm), so the peg lands after ~0.1 s,
-and last ``max_episode_s`` = 0.5 s (10 agent steps, ~0.4 s of them in contact).
+and last ``max_episode_s`` = 0.5 s (10 agent steps, ~0.4 s of them in contact). At the env's
+5 mm/s the command is then only ~2 mm past the surface (light contact); ``approach_speed_m_s``
+0.04 drives it to ΔL = 20 mm within the episode: hard impacts and large forces.
 """
 
 from __future__ import annotations
@@ -92,14 +94,16 @@ def resident_memory_mb() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def _make_env(env_id: str, mode: str, max_episode_s: float, start_height_m: float):
+def _make_env(env_id: str, mode: str, max_episode_s: float, start_height_m: float,
+              approach_speed_m_s: float):
     import gymnasium as gym
 
     import pih_gym  # noqa: F401  (registers the ids)
 
     steps = round(max_episode_s / 0.05)
     return gym.make(env_id, action_mode=mode, max_episode_s=max_episode_s,
-                    max_episode_steps=steps, start_height_m=start_height_m)
+                    max_episode_steps=steps, start_height_m=start_height_m,
+                    approach_speed_m_s=approach_speed_m_s)
 
 
 def _random_action(rng: np.random.Generator, size: int, corner: bool) -> np.ndarray:
@@ -114,6 +118,7 @@ def soak(
     seed: int = 0,
     max_episode_s: float = 0.5,
     start_height_m: float = 0.0005,
+    approach_speed_m_s: float = 0.005,
     env_ids: tuple[str, ...] = ENV_IDS,
     modes: tuple[str, ...] | None = None,
     progress_every: int = 0,
@@ -133,10 +138,12 @@ def soak(
     rng = np.random.default_rng(seed)
     report = SoakReport(settings={"episodes": episodes, "seed": seed,
                                   "max_episode_s": max_episode_s,
-                                  "start_height_m": start_height_m, "cases": cases})
+                                  "start_height_m": start_height_m,
+                                  "approach_speed_m_s": approach_speed_m_s, "cases": cases})
     warnings: Counter[str] = Counter()
     per_case: Counter[str] = Counter()
-    envs = {case: _make_env(*case, max_episode_s, start_height_m) for case in cases}
+    settings = (max_episode_s, start_height_m, approach_speed_m_s)
+    envs = {case: _make_env(*case, *settings) for case in cases}
     start = time.perf_counter()
     for index in range(episodes):
         case = cases[index % len(cases)]
@@ -162,7 +169,7 @@ def soak(
             if len(report.crash_tracebacks) < 5:
                 report.crash_tracebacks.append(f"{case}: {traceback.format_exc()}")
             env.close()
-            envs[case] = _make_env(*case, max_episode_s, start_height_m)
+            envs[case] = _make_env(*case, *settings)
         report.episodes += 1
         per_case[f"{case[0]} {case[1]}"] += 1
         if index + 1 == len(cases):  # every env built and run once: the memory baseline
@@ -199,6 +206,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--max-episode-s", type=float, default=0.5)
     parser.add_argument("--start-height-m", type=float, default=0.0005)
+    parser.add_argument("--approach-speed-m-s", type=float, default=0.005,
+                        help="speed of the vertical command; 0.04 drives the command to ΔL "
+                             "within the 0.5 s episode (hard impacts, large forces)")
     parser.add_argument("--progress-every", type=int, default=500)
     parser.add_argument("--out", type=Path, help="write the report as JSON here")
 
@@ -206,7 +216,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Soak from parsed arguments; exit status 1 if anything crashed or a NaN was seen."""
     report = soak(args.episodes, seed=args.seed, max_episode_s=args.max_episode_s,
-                  start_height_m=args.start_height_m, progress_every=args.progress_every)
+                  start_height_m=args.start_height_m,
+                  approach_speed_m_s=args.approach_speed_m_s, progress_every=args.progress_every)
     print(report.table())
     for text in report.crash_tracebacks:
         print(text)
