@@ -587,3 +587,29 @@ def test_cli_keeps_its_sub_commands_and_new_runs_need_algo_env_out(tmp_path, cap
         main(["train", "--resume", str(tmp_path / "missing")])
     assert "no run config" in capsys.readouterr().err
     assert package_versions()["pih_gym"] == pih_gym.__version__
+
+
+# ----------------------------------------------------------------------------- shipped models
+PRETRAINED = Path(__file__).resolve().parents[1] / "training" / "pretrained"
+
+
+@pytest.mark.parametrize("name", ["ppo_paper_20mm", "sac_paper_20mm"])
+def test_shipped_pretrained_models_load_with_their_interface_and_act(name):
+    """The committed models load from their directory with their VecNormalize statistics and
+    env_kwargs.json (paper mode: 2 actions), act deterministically within [-1, 1], and
+    refuse an env of another action mode by name."""
+    directory = PRETRAINED / name
+    kwargs = policy_env_kwargs(directory)
+    assert kwargs["action_mode"] == "paper"
+    env = gym.make(V0, **SHORT, max_episode_steps=10, **kwargs)
+    policy = load_policy(directory, env)
+    assert isinstance(policy, SB3Policy) and policy.vecnormalize is not None
+    obs, _ = env.reset(seed=0, options={"hole_offset": (0.003, 0.0)})
+    first, _ = policy.predict(obs, deterministic=True)
+    again, _ = policy.predict(obs, deterministic=True)
+    assert first.shape == (2,) and np.all(np.abs(first) <= 1.0)
+    np.testing.assert_array_equal(first, again)
+    env.step(first)
+    env.close()
+    with pytest.raises(ValueError, match="action_space"):
+        load_policy(directory, short_env())

@@ -119,7 +119,7 @@ def plot_curves(runs: Mapping[str, str | Path], path: str | Path, *, window: int
     from pih_gym.plots import _pyplot
 
     plt = _pyplot()
-    fig, (ax_success, ax_return) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    fig, (ax_success, ax_return) = plt.subplots(1, 2, figsize=(11, 5), layout="constrained")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, (label, run_dir) in enumerate(runs.items()):
         curves = load_curves(run_dir)
@@ -142,7 +142,9 @@ def plot_curves(runs: Mapping[str, str | Path], path: str | Path, *, window: int
     ax_return.set(xlabel="agent steps", ylabel="episode return", title="return")
     for ax in (ax_success, ax_return):
         ax.grid(alpha=0.3)
-    ax_success.legend(fontsize=7, loc="best")
+        ax.xaxis.set_major_formatter(lambda value, _: f"{value / 1000:g}k")
+    fig.legend(*ax_success.get_legend_handles_labels(), loc="outside lower center", ncol=3,
+               fontsize=7)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
