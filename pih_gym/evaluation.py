@@ -618,7 +618,11 @@ def summary_markdown(results: Sequence[EpisodeResult], title: str = "Evaluation"
         for r in rows:
             outcomes[r.outcome] = outcomes.get(r.outcome, 0) + 1
         lateral = [r.final_lateral_error_mm for r in rows if not r.success]
-        note = ", ".join(f"{n} {k}" for k, n in sorted(outcomes.items()) if k)
+        counts = ", ".join(f"{n} {k}" for k, n in sorted(outcomes.items()) if k)
+        if not counts:  # results read back from a results.csv carry no outcome
+            counts = f"{sum(r.success for r in rows)} success, " \
+                     f"{sum(not r.success for r in rows)} not inserted"
+        note = counts
         if lateral:
             note += (f"; final lateral error of the failures {np.min(lateral):.2f}–"
                      f"{np.max(lateral):.2f} mm")
