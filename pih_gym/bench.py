@@ -326,10 +326,12 @@ def _replayed_physics_us(envs: Any, step: Callable[[], Any], steps: int) -> floa
 
 
 def measure_batched(sizes: tuple[int, ...] = (1, 4, 16), steps: int = 20,
-                    repeats: int = 3) -> dict[str, Any]:
+                    repeats: int = 3, worker_steps: int = 150) -> dict[str, Any]:
     """The batched vector env: per-env tick cost with the pegs on the plate (median of
     ``repeats`` runs of ``steps`` agent steps, each after ``WARMUP_STEPS`` from a reset); and
-    AsyncVectorEnv / SubprocVecEnv on 2 workers vs 1 (same measure, separate processes)."""
+    AsyncVectorEnv / SubprocVecEnv on 2 workers vs 1 (wall time of ``worker_steps`` agent
+    steps, ~1 s: shorter windows measure process scheduling and pipe latency, not throughput;
+    the episode limit of 300 steps is not reached, so no autoreset is timed)."""
     import gymnasium as gym
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
@@ -380,9 +382,9 @@ def measure_batched(sizes: tuple[int, ...] = (1, 4, 16), steps: int = 20,
         for _ in range(WARMUP_STEPS):
             step()
         start = time.perf_counter()  # wall time: the work is in the worker processes
-        for _ in range(steps):
+        for _ in range(worker_steps):
             step()
-        rate = steps * workers * ticks_per_step / (time.perf_counter() - start)
+        rate = worker_steps * workers * ticks_per_step / (time.perf_counter() - start)
         envs.close()
         return rate
 
@@ -405,7 +407,7 @@ def run_benchmark(quick: bool = False) -> dict[str, Any]:
     profile = measure_tick_profile(repeats=3 if quick else 7, calls=200 if quick else 2000)
     env = measure_env(steps=20 if quick else 100, repeats=1 if quick else 3)
     batched = measure_batched(sizes=(1, 4) if quick else (1, 4, 16), steps=2 if quick else 20,
-                              repeats=1 if quick else 5)
+                              repeats=1 if quick else 5, worker_steps=5 if quick else 150)
     return {**ticks, "controller_breakdown_us": breakdown, "tick_profile_us": profile, **env,
             "batched": batched, "scene": repr(SceneConfig())}
 
