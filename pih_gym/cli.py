@@ -304,9 +304,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     curves = sub.add_parser(
         "curves", help="learning curves (success rate, return vs agent steps) of training runs")
-    curves.add_argument("runs", nargs="+", help="run directories, optionally LABEL=DIR")
-    curves.add_argument("--out", required=True, help="PNG to write")
-    curves.add_argument("--window", type=int, default=50, help="episodes in the rolling mean")
+    from pih_gym.training.curves import add_arguments as add_curves_arguments
+
+    add_curves_arguments(curves)
     curves.set_defaults(func=_curves)
 
     soak = sub.add_parser(
@@ -320,9 +320,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _curves(args: argparse.Namespace) -> int:
-    from pih_gym.training.curves import main as curves_main
+    from pih_gym.training.curves import run
 
-    return curves_main([*args.runs, "--out", args.out, "--window", str(args.window)])
+    return run(args)
 
 
 def _soak(args: argparse.Namespace) -> int:

@@ -554,7 +554,7 @@ def test_a_training_run_killed_at_a_random_moment_resumes_losing_at_most_a_check
 
 # ----------------------------------------------------------------------------- curves
 def test_learning_curves_of_a_run(ppo_run, tmp_path):
-    from pih_gym.training.curves import load_curves, plot_curves, rolling_mean
+    from pih_gym.training.curves import load_curves, parse_runs, plot_curves, rolling_mean
 
     config, result = ppo_run
     curves = load_curves(result.run_dir)
@@ -572,6 +572,10 @@ def test_learning_curves_of_a_run(ppo_run, tmp_path):
                                [1.0, 0.5, 0.5, 1.0])
     with pytest.raises(FileNotFoundError, match="no monitor logs"):
         load_curves(tmp_path)
+    sweep_run = tmp_path / "ppo_PegInHole-v0_action_mode=paper_seed0"  # a sweep trial's name
+    sweep_run.mkdir()
+    assert parse_runs([str(sweep_run), "ppo=runs/a", "runs/b"]) == {
+        sweep_run.name: str(sweep_run), "ppo": "runs/a", "b": "runs/b"}
 
 
 # ----------------------------------------------------------------------------- CLI

@@ -23,8 +23,6 @@ from pathlib import Path
 
 import numpy as np
 
-from pih_gym.training.callbacks import EVALUATIONS_FILE
-
 
 @dataclass(frozen=True)
 class RunCurves:
@@ -66,6 +64,8 @@ def _read_monitor(path: Path) -> list[tuple[float, float, int, bool]]:
 def load_curves(run_dir: str | Path) -> RunCurves:
     """The curves of ``run_dir``; ``FileNotFoundError`` if it has neither monitor logs nor
     evaluations."""
+    from pih_gym.training.callbacks import EVALUATIONS_FILE  # imports SB3: not at CLI start-up
+
     run_dir = Path(run_dir)
     starts = _start_timesteps(run_dir)
     steps, returns, successes = [], [], []
@@ -152,19 +152,36 @@ def plot_curves(runs: Mapping[str, str | Path], path: str | Path, *, window: int
     return path
 
 
+def parse_runs(items: Sequence[str]) -> dict[str, str]:
+    """``LABEL=DIR`` or ``DIR`` items → label → run directory. An existing directory is taken
+    whole (sweep run directories have ``=`` in their names); otherwise the first ``=`` splits."""
+    runs = {}
+    for item in map(str, items):
+        if Path(item).is_dir() or "=" not in item:
+            runs[Path(item).name] = item
+        else:
+            label, _, directory = item.partition("=")
+            runs[label] = directory
+    return runs
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("runs", nargs="+", help="run directories, optionally LABEL=DIR")
+    parser.add_argument("--out", type=Path, required=True, help="PNG to write")
+    parser.add_argument("--window", type=int, default=50, help="episodes in the rolling mean")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plot from parsed arguments (:func:`add_arguments`)."""
+    print(plot_curves(parse_runs(args.runs), args.out, window=args.window))
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m pih_gym.training.curves",
                                      description="Plot learning curves of training runs.")
-    parser.add_argument("runs", nargs="+", type=Path, help="run directories (label=DIR allowed)")
-    parser.add_argument("--out", type=Path, required=True, help="PNG to write")
-    parser.add_argument("--window", type=int, default=50, help="episodes in the rolling mean")
-    args = parser.parse_args(argv)
-    runs = {}
-    for item in map(str, args.runs):
-        label, _, directory = item.rpartition("=") if "=" in item else (Path(item).name, "", item)
-        runs[label] = directory
-    print(plot_curves(runs, args.out, window=args.window))
-    return 0
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
 
 
 if __name__ == "__main__":
