@@ -99,11 +99,12 @@ def _make_env(env_id: str, mode: str, max_episode_s: float, start_height_m: floa
     import gymnasium as gym
 
     import pih_gym  # noqa: F401  (registers the ids)
+    from pih_gym.envs.config import PegInHoleConfig
 
-    steps = round(max_episode_s / 0.05)
-    return gym.make(env_id, action_mode=mode, max_episode_s=max_episode_s,
-                    max_episode_steps=steps, start_height_m=start_height_m,
-                    approach_speed_m_s=approach_speed_m_s)
+    kwargs = {"action_mode": mode, "max_episode_s": max_episode_s,
+              "start_height_m": start_height_m, "approach_speed_m_s": approach_speed_m_s}
+    steps = PegInHoleConfig.from_kwargs(**kwargs).max_episode_steps  # validates them too
+    return gym.make(env_id, max_episode_steps=steps, **kwargs)
 
 
 def _random_action(rng: np.random.Generator, size: int, corner: bool) -> np.ndarray:
@@ -128,8 +129,6 @@ def soak(
 
     if not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be an integer >= 1, got {episodes!r}")
-    if not max_episode_s >= 0.05:
-        raise ValueError(f"max_episode_s must be >= one agent step (0.05 s), got {max_episode_s!r}")
     modes = tuple(modes or ACTION_MODES)
     unknown = [m for m in modes if m not in ACTION_MODES]
     if unknown:
