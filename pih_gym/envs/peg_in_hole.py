@@ -157,8 +157,9 @@ class PegInHoleEnv(gym.Env):
         self._t0 = self.loop.time_s
         self._approach = VerticalApproach(start, self._start_rotation, self._nominal_hole[2],
                                           cfg.command_depth_m, cfg.approach_speed_m_s, 0.0)
-        self._distance = self._distance_to_goal(*self._tip_in_hole())
-        return self._observation(), self._info()
+        depth, lateral = self._tip_in_hole()
+        self._distance = self._distance_to_goal(depth, lateral)
+        return self._observation(), self._info(depth, lateral)
 
     def step(self, action: np.ndarray):
         if self._approach is None:
@@ -197,7 +198,7 @@ class PegInHoleEnv(gym.Env):
         if success and self._success_time is None:
             self._success_time = self.loop.time_s - self._t0
         reward = float(sum(terms.values()))
-        info = self._info()
+        info = self._info(depth, lateral)
         info.update({f"reward_{k}": float(v) for k, v in terms.items()})
         info["failure"] = bool(failure and not success)
         if self.render_mode == "human":
@@ -308,9 +309,9 @@ class PegInHoleEnv(gym.Env):
         except ValueError:
             return float("inf")
 
-    def _info(self) -> dict[str, Any]:
+    def _info(self, depth: float, lateral: float) -> dict[str, Any]:
+        """The info dict; ``depth, lateral`` = :meth:`_tip_in_hole` of the current state."""
         k = self.loop.controller.stiffness
-        depth, lateral = self._tip_in_hole()
         return {
             "is_success": bool(self._succeeded),
             "insertion_depth_m": depth,
