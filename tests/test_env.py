@@ -573,8 +573,8 @@ def test_a_diverging_simulation_ends_the_episode_with_a_flag(monkeypatch):
     calls = {"n": 0}
     real_step = mujoco.mj_step
 
-    def exploding_step(model, data):
-        real_step(model, data)
+    def exploding_step(model, data, nstep=1):
+        real_step(model, data, nstep)
         calls["n"] += 1
         if calls["n"] >= 30:
             data.qvel[:] = np.nan
@@ -637,4 +637,35 @@ def test_extreme_action_ranges_make_an_ill_conditioned_k_without_failing_the_ste
     env.reset(seed=0)
     obs, _, _, _, info = env.step(np.ones(15, np.float32))
     assert info["hunting_width_m"] == float("inf") and np.all(np.isfinite(obs))
+    env.close()
+
+
+def test_held_changed_and_externally_reset_actions_each_set_their_own_stiffness():
+    """K and its info diagnostics are recomputed only when the action changes (a speed-up):
+    whatever the history, the K in force is the current action's and the diagnostics are K's."""
+    from pih_gym.envs.peg_in_hole import PegInHoleEnv
+
+    env = PegInHoleEnv(action_mode="paper")
+    env.reset(seed=0)
+    scaling, cfg = env.config.action, env.config
+
+    def check(action, info):
+        k = scaling.to_stiffness(action)
+        np.testing.assert_array_equal(env.loop.controller.stiffness, k)
+        np.testing.assert_array_equal(info["stiffness"], k)
+        np.testing.assert_array_equal(info["stiffness_eigenvalues"], np.diag(k))
+        assert info["hunting_width_m"] == st.hunting_width_m(k, cfg.hunting_force_error_n,
+                                                             cfg.scene.peg_radius_m)
+
+    a, b = np.array([0.5, -0.25], np.float32), np.array([-1.0, 0.75], np.float32)
+    for action in (a, a, b, b, a):
+        info = env.step(action)[4]
+        check(action, info)
+    info["stiffness_eigenvalues"][:] = -1.0  # the caller's copy, not the env's cache
+    check(a, env.step(a)[4])
+    env.loop.controller.set_stiffness(scaling.to_stiffness(b))  # K changed behind the env
+    check(a, env.step(a)[4])
+    with pytest.raises(ValueError, match="NaN"):
+        env.step(np.array([np.nan, 0.0], np.float32))
+    check(a, env.step(a)[4])
     env.close()

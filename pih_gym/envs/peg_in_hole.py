@@ -46,6 +46,7 @@ from pih_gym.control.robot_model import rotation_error
 from pih_gym.control.trajectory import PoseCommand, VerticalApproach
 from pih_gym.envs.config import PegInHoleConfig
 from pih_gym.loop import ClosedLoop
+from pih_gym.sim.batch import PlantBatch
 
 OBS_CLIP = 10.0
 _WRENCH_SCALE = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
@@ -98,6 +99,13 @@ class PegInHoleEnv(gym.Env):
         self._k_scale = cfg.action.entry_scales()[_UPPER]
         self._viewer = None
         self._approach: VerticalApproach | None = None
+        self._plants = PlantBatch()  # this env's plant, read and stepped as a batch of one
+        # The last action's K and the last K's eigenvalues and hunting width: a policy that
+        # holds K (the analytic design, RCC) pays for them once, not every agent step.
+        self._action_key: bytes | None = None
+        self._action_stiffness = np.zeros((6, 6))
+        self._summary_key: bytes | None = None
+        self._summary: tuple[np.ndarray, float] = (np.zeros(6), 0.0)
         self._reset_episode_state()
 
     # ------------------------------------------------------------------ gym API
@@ -165,13 +173,22 @@ class PegInHoleEnv(gym.Env):
         if self._approach is None:
             raise RuntimeError("call reset() before step()")
         self._begin_step(action)
-        stats = run_agent_ticks([self], self.loop.controller.batch, np.ones(1, dtype=bool))
+        stats = run_agent_ticks([self], self.loop.controller.batch, self._plants,
+                                np.ones(1, dtype=bool))
         return self._end_step(float(stats.peak_force[0]), float(stats.mean_force[0]),
                               bool(stats.diverged[0]))
 
     def _begin_step(self, action: np.ndarray) -> None:
-        """Set K from the action (validates: NaN/inf raise; clips)."""
-        self.loop.controller.set_stiffness(self.config.action.to_stiffness(action))
+        """Set K from the action (validates: NaN/inf raise; clips). The action's K is
+        recomputed only when the action's values change, and the controller's K is set only
+        when it changes: both give the same bits again, so skipping them changes nothing."""
+        key = np.asarray(action, dtype=float).tobytes()
+        if key != self._action_key:
+            self._action_stiffness = self.config.action.to_stiffness(action)
+            self._action_key = key
+        controller = self.loop.controller
+        if not np.array_equal(self._action_stiffness, controller.stiffness):
+            controller.set_stiffness(self._action_stiffness)
 
     def _end_step(self, peak_force: float, mean_force: float, diverged: bool):
         """Reward, termination and observation after the agent step's ticks: ``peak_force``
@@ -300,6 +317,16 @@ class PegInHoleEnv(gym.Env):
         obs = np.nan_to_num(obs, nan=0.0, posinf=OBS_CLIP, neginf=-OBS_CLIP)
         return np.clip(obs, -OBS_CLIP, OBS_CLIP).astype(np.float32)
 
+    def _stiffness_summary(self, k: np.ndarray) -> tuple[np.ndarray, float]:
+        """Eigenvalues (a new array) and hunting width [m] of K, recomputed only when K
+        changes."""
+        key = k.tobytes()
+        if key != self._summary_key:
+            self._summary = (st.stiffness_eigenvalues(k), self._hunting_width_m(k))
+            self._summary_key = key
+        eigenvalues, width = self._summary
+        return eigenvalues.copy(), width
+
     def _hunting_width_m(self, k: np.ndarray) -> float:
         """Sec. II-E hunting width of K [m]; inf when K is too ill-conditioned to invert (an
         action scaling with extreme off-diagonal ranges), instead of failing the step."""
@@ -312,6 +339,7 @@ class PegInHoleEnv(gym.Env):
     def _info(self, depth: float, lateral: float) -> dict[str, Any]:
         """The info dict; ``depth, lateral`` = :meth:`_tip_in_hole` of the current state."""
         k = self.loop.controller.stiffness
+        eigenvalues, hunting_width = self._stiffness_summary(k)
         return {
             "is_success": bool(self._succeeded),
             "insertion_depth_m": depth,
@@ -320,11 +348,11 @@ class PegInHoleEnv(gym.Env):
             "friction": self._friction,
             "clearance_m": self.loop.scene.clearance_m,
             "stiffness": k.copy(),
-            "stiffness_eigenvalues": st.stiffness_eigenvalues(k),
+            "stiffness_eigenvalues": eigenvalues,
             "max_force_n": self._max_force,
             "sim_time_s": self.loop.time_s - self._t0,
             "insertion_time_s": self._success_time,
-            "hunting_width_m": self._hunting_width_m(k),
+            "hunting_width_m": hunting_width,
             "diverged": bool(self._diverged),
             "mujoco_warnings": self.loop.plant.warning_counts(),
         }
@@ -372,9 +400,10 @@ def _accumulate_force(active, wrench, peak, total, count):
 
 
 def run_agent_ticks(envs: list[PegInHoleEnv], batch: BatchedAdmittanceController,
-                    stepping: np.ndarray) -> TickStats:
+                    plants: PlantBatch, stepping: np.ndarray) -> TickStats:
     """Run ``control_steps_per_action`` ticks of the envs with ``stepping[i]`` in lock-step:
-    one batched controller call for all of them per tick, then each plant.
+    per tick one compiled read of all their plants, one batched controller call, then the
+    physics of each plant (``plants``, bound here to the envs' plants).
 
     ``envs[i]``'s controller must be row ``i`` of ``batch``. Each env's vertical command is
     evaluated exactly as :class:`VerticalApproach` does, at its own episode time. An env whose
@@ -398,31 +427,25 @@ def run_agent_ticks(envs: list[PegInHoleEnv], batch: BatchedAdmittanceController
     peak, total = np.zeros(n), np.zeros(n)
     count = np.zeros(n, dtype=np.int64)
     diverged = np.zeros(n, dtype=bool)
-    loops = [env.loop for env in envs]
-    plants = [loop.plant for loop in loops]
-    index = [int(i) for i in np.flatnonzero(active)]
+    plants.bind([env.loop.plant for env in envs])
+    stepped = [int(i) for i in np.flatnonzero(active)]
+    index = stepped
     wrench = batch.commands.wrench
     torques = batch.torques
-    # Per-env row views, made once (indexing costs ~0.2 µs a row per tick otherwise).
-    rows = [(plants[i], q[i], v[i], reading[i], torques[i]) for i in range(n)]
     for _ in range(cfg.control_steps_per_action):
         if not index:
             break
         _vertical_commands(active, ticks, ts, t0, start_z, final_z, speed, hold, cmd_pos,
                            cmd_twist)
-        for i in index:
-            plant, qi, vi, ri, _ = rows[i]
-            plant.read_robot_interface(qi, vi, ri)
+        plants.read_robot_interface(active, q, v, reading)
         batch.tick(q, v, reading, cmd_pos, cmd_rot, cmd_twist, active)
-        ticks[index] += 1
-        for i in index:
-            loops[i].ticks += 1
-            if not rows[i][0].step(rows[i][4]):
-                diverged[i] = True
-                active[i] = False
-        if diverged.any():
+        ticks += active
+        if plants.step(torques, active, index, diverged):
+            active &= ~diverged
             index = [i for i in index if active[i]]
         _accumulate_force(active, wrench, peak, total, count)
+    for i in stepped:
+        envs[i].loop.ticks = int(ticks[i])
     return TickStats(peak, total / np.maximum(count, 1), diverged)
 
 

@@ -38,6 +38,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices
 from pih_gym.control.controller import BatchedAdmittanceController
 from pih_gym.envs.config import PegInHoleConfig
 from pih_gym.envs.peg_in_hole import PegInHoleEnv, run_agent_ticks
+from pih_gym.sim.batch import PlantBatch
 from pih_gym.sim.plant import Plant
 
 #: Info keys whose value may be None (kept in object arrays).
@@ -83,6 +84,7 @@ class BatchedPegInHole(gym.vector.VectorEnv):
         self._terminations = np.zeros(n, dtype=bool)
         self._truncations = np.zeros(n, dtype=bool)
         self._autoreset = np.zeros(n, dtype=bool)
+        self._plants = PlantBatch()
         self._started = False
 
     @property
@@ -149,7 +151,7 @@ class BatchedPegInHole(gym.vector.VectorEnv):
             if self.envs[i]._approach is None:
                 raise RuntimeError(f"env {i} was not reset")
             self.envs[i]._begin_step(actions[i])
-        stats = run_agent_ticks(self.envs, self.batch, stepping)
+        stats = run_agent_ticks(self.envs, self.batch, self._plants, stepping)
         return {int(i): self.envs[i]._end_step(float(stats.peak_force[i]),
                                                float(stats.mean_force[i]),
                                                bool(stats.diverged[i])) for i in index}

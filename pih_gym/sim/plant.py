@@ -41,6 +41,10 @@ WARNING_NAMES: dict[int, str] = {
 }
 #: Joint speed [rad/s] above which the simulation is declared diverged.
 DIVERGED_JOINT_SPEED_RAD_S = 100.0
+#: Wrist readings' worth of standard normal draws taken from the plant's generator at once.
+#: numpy's ``Generator`` fills an array value by value, so the readings get the very values
+#: of one 6-value draw per reading, in the same order; only the generator runs ahead.
+NOISE_BLOCK_READINGS = 64
 
 
 @numba.njit(cache=True)
@@ -169,7 +173,9 @@ class Plant:
         self._noisy = bool(np.any(self._noise_std > 0.0))
         self._qpos_saved = np.zeros(self.model.nq)
         self._qvel_saved = np.zeros(self.model.nv)
-        self._noise = np.zeros(6)
+        self._noise_block = np.zeros((NOISE_BLOCK_READINGS, 6))
+        self._noise_next = np.zeros(1, dtype=np.int64)  # next unused row of the block
+        self._refill_noise()
         self._bind_data()
         self.diverged = False
         self._renderer: mujoco.Renderer | None = None
@@ -204,6 +210,7 @@ class Plant:
         """Reset to the ``home`` keyframe (or ``qpos``) at rest."""
         if seed is not None:
             self._rng = np.random.default_rng(seed)
+            self._refill_noise()
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
         if qpos is not None:
             q = np.asarray(qpos, dtype=float)
@@ -235,17 +242,19 @@ class Plant:
         if self.diverged:
             return False
         warnings_before = self._badqacc.number
-        model, data = self.model, self.data
-        for _ in range(self.substeps):
-            mujoco.mj_step(model, data)
+        mujoco.mj_step(self.model, self.data, self.substeps)  # the sub-steps, in C
         if self._badqacc.number > warnings_before or _state_is_bad(
                 self._qpos, self._qvel, DIVERGED_JOINT_SPEED_RAD_S):
-            self.diverged = True
-            self._qpos[:], self._qvel[:] = self._qpos_saved, self._qvel_saved
-            self.data.qacc[:] = 0.0
-            mujoco.mj_forward(self.model, self.data)
+            self._restore_after_divergence()
             return False
         return True
+
+    def _restore_after_divergence(self) -> None:
+        """Mark the plant diverged and go back to the state saved before the step."""
+        self.diverged = True
+        self._qpos[:], self._qvel[:] = self._qpos_saved, self._qvel_saved
+        self.data.qacc[:] = 0.0
+        mujoco.mj_forward(self.model, self.data)
 
     def warning_counts(self) -> dict[str, int]:
         """MuJoCo's warnings since the last :meth:`reset` (instability, full contact or
@@ -282,8 +291,8 @@ class Plant:
                 or not np.all(np.isfinite(bias)) or np.any(noise_std < 0):
             raise ValueError(f"sensor noise std must be 6 values >= 0 and bias 6 finite values, "
                              f"got {noise_std!r}, {bias!r}")
-        self._noise_std = noise_std
-        self._bias = bias
+        self._noise_std[:] = noise_std  # in place: a PlantBatch holds these arrays
+        self._bias[:] = bias
         self._noisy = bool(np.any(noise_std > 0.0))
 
     def set_friction(self, mu: float) -> None:
@@ -317,23 +326,33 @@ class Plant:
         """
         if out is None:
             out = np.empty(6)
-        noise = None
-        if self._noisy:
-            noise = self._rng.standard_normal(out=self._noise)
+        noise = self._noise_block[self._noise_next[0]] if self._noisy else None
         _sensor_reading(self._sensordata, self._force_adr, self._torque_adr, noise,
                         self._noise_std, self._bias, out)
+        if self._noisy:
+            self._advance_noise()
         return out
 
     def read_robot_interface(self, q_out: np.ndarray, v_out: np.ndarray,
                              reading_out: np.ndarray) -> None:
         """:meth:`joint_positions`, :meth:`joint_velocities` and :meth:`wrist_reading` (in
         this order, same noise draws) into the three (6,) arrays, in one call."""
-        noise = None
-        if self._noisy:
-            noise = self._rng.standard_normal(out=self._noise)
+        noise = self._noise_block[self._noise_next[0]] if self._noisy else None
         _read_interface(self._qpos, self._qvel, self._sensordata, self._force_adr,
                         self._torque_adr, noise, self._noise_std, self._bias, q_out, v_out,
                         reading_out)
+        if self._noisy:
+            self._advance_noise()
+
+    def _advance_noise(self) -> None:
+        """One reading's draws used: the next row, or a new block when this one is spent."""
+        self._noise_next[0] += 1
+        if self._noise_next[0] == NOISE_BLOCK_READINGS:
+            self._refill_noise()
+
+    def _refill_noise(self) -> None:
+        self._rng.standard_normal(out=self._noise_block)
+        self._noise_next[0] = 0
 
     # ------------------------------------------------------------------ privileged
     def tip_pose(self) -> tuple[np.ndarray, np.ndarray]:
