@@ -104,8 +104,7 @@ def _measure_case(
         n = plant.substeps
         start = _cpu_clock()
         for _ in range(ticks):
-            for _ in range(n):
-                mujoco.mj_step(model, data)
+            mujoco.mj_step(model, data, n)
         return (_cpu_clock() - start) / ticks * 1e6
 
     def full_tick() -> float:
@@ -219,8 +218,7 @@ def measure_tick_profile(repeats: int = 7, calls: int = 2000) -> dict[str, float
         n = plant.substeps
         start = _cpu_clock()
         for _ in range(calls // 4):
-            for _ in range(n):
-                mujoco.mj_step(plant.model, data)
+            mujoco.mj_step(plant.model, data, n)
         return (_cpu_clock() - start) / (calls // 4) * 1e6
 
     return {
@@ -275,128 +273,204 @@ WARMUP_STEPS = 10
 PLATE_OFFSET = (0.005, 0.0)
 
 
-def _time_vector_steps(step: Callable[[], Any], steps: int) -> float:
-    start = _cpu_clock()
-    for _ in range(steps):
-        step()
-    return _cpu_clock() - start
+#: Range of the random actions of the changing-K batched figure (a fraction of the action box:
+#: the full box tips pegs over within the timed steps, and an autoreset is not what is timed).
+CHANGING_ACTION_RANGE = 0.3
 
 
-def _replayed_physics_us(envs: Any, step: Callable[[], Any], steps: int) -> float:
-    """Bare physics of the very trajectories a vector env runs [µs per env tick]: ``steps``
-    calls of ``step`` record every plant's state and applied torques; the physics is then
-    replayed alone (``mj_step`` only, envs interleaved tick by tick as in the env) and timed.
-    The env is deterministic, so the replay is the same trajectory."""
-    import copy
+def _action_sequence(num_envs: int, action_size: int, steps: int,
+                     changing_stiffness: bool, seed: int) -> np.ndarray:
+    """(steps, N, action size) actions: all zero (a K held constant, as the analytic design
+    and RCC hold it), or uniform in ±``CHANGING_ACTION_RANGE`` and drawn anew every agent
+    step, so K and everything derived from it is recomputed every step."""
+    shape = (steps, num_envs, action_size)
+    if not changing_stiffness:
+        return np.zeros(shape, np.float32)
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-CHANGING_ACTION_RANGE, CHANGING_ACTION_RANGE, shape).astype(np.float32)
 
+
+def _paired_batched_run(n: int, steps: int, changing_stiffness: bool,
+                        seed: int) -> dict[str, Any]:
+    """One run of ``steps`` agent steps of a ``BatchedPegInHole(n)`` with the pegs on the plate,
+    each step timed whole and paired with the bare physics of the same ticks.
+
+    A twin vector env, reset and driven identically (the env is deterministic), records the
+    torques of each step; its plants' states before the step are copied into spare ``MjData``
+    and the step's ticks are replayed on them with ``mj_step`` alone (envs interleaved tick by
+    tick as in the env), timed. Pairing step by step means a change of machine load (other
+    VMs on the host) lands on both sides of a ratio. CPU µs per env tick, summed over the run.
+    """
     import mujoco
-
-    plants = [env.loop.plant for env in envs.envs]
-    start = [copy.deepcopy(p.data) for p in plants]
-    controls: list[list[np.ndarray]] = [[] for _ in plants]
-    originals = [p.step for p in plants]
-
-    def recorder(i: int) -> Callable[[np.ndarray], bool]:
-        def record(tau: np.ndarray) -> bool:
-            ok = originals[i](tau)
-            controls[i].append(plants[i].data.ctrl.copy())
-            return ok
-        return record
-
-    for i, plant in enumerate(plants):
-        plant.step = recorder(i)
-    try:
-        for _ in range(steps):
-            step()
-    finally:
-        for plant in plants:
-            del plant.step
-    models = [p.model for p in plants]
-    substeps = plants[0].substeps
-    ticks = min(len(c) for c in controls)
-    elapsed = 0.0
-    for t in range(ticks):
-        for i, data in enumerate(start):
-            data.ctrl[:] = controls[i][t]
-            begin = _cpu_clock()
-            for _ in range(substeps):
-                mujoco.mj_step(models[i], data)
-            elapsed += _cpu_clock() - begin
-    return elapsed / (ticks * len(plants)) * 1e6
-
-
-def measure_batched(sizes: tuple[int, ...] = (1, 4, 16), steps: int = 20,
-                    repeats: int = 3, worker_steps: int = 150) -> dict[str, Any]:
-    """The batched vector env: per-env tick cost with the pegs on the plate (median of
-    ``repeats`` runs of ``steps`` agent steps, each after ``WARMUP_STEPS`` from a reset); and
-    AsyncVectorEnv / SubprocVecEnv on 2 workers vs 1 (wall time of ``worker_steps`` agent
-    steps, ~1 s: shorter windows measure process scheduling and pipe latency, not throughput;
-    the episode limit of 300 steps is not reached, so no autoreset is timed)."""
-    import gymnasium as gym
-    from stable_baselines3.common.vec_env import SubprocVecEnv
 
     from pih_gym.envs.vector import BatchedPegInHole
 
-    ticks_per_step = PegInHoleConfig().control_steps_per_action
-    options = {"hole_offset": PLATE_OFFSET}
+    timed, twin = BatchedPegInHole(n), BatchedPegInHole(n)
+    size = timed.single_action_space.shape[0]
+    warm = _action_sequence(n, size, WARMUP_STEPS, changing_stiffness, seed)
+    actions = _action_sequence(n, size, steps, changing_stiffness, seed + 1)
+    for envs in (timed, twin):
+        envs.reset(seed=seed, options={"hole_offset": PLATE_OFFSET})
+        for a in warm:
+            envs.step(a)
+    plants = [env.loop.plant for env in twin.envs]
+    models = [p.model for p in plants]
+    spares = [mujoco.MjData(m) for m in models]
+    spare_ctrl = [d.ctrl for d in spares]
+    substeps = plants[0].substeps
+    ticks = timed.config.control_steps_per_action
+    recorded = np.zeros((ticks, n, plants[0].data.ctrl.shape[0]))
+    count = np.zeros(n, dtype=np.int64)
+
+    plant_batch = twin._plants
+    step_plants = plant_batch.step
+
+    def record(torques: np.ndarray, active: np.ndarray, index: list[int],
+               diverged: np.ndarray) -> bool:
+        result = step_plants(torques, active, index, diverged)
+        for i in index:
+            recorded[count[i], i] = plants[i].data.ctrl
+            count[i] += 1
+        return result
+
+    plant_batch.step = record
+    total = physics = 0.0
+    replay_matches = True
+    ended = 0
+    try:
+        for a in actions:
+            begin = _cpu_clock()
+            timed.step(a)
+            total += _cpu_clock() - begin
+            for spare, model, plant in zip(spares, models, plants, strict=True):
+                mujoco.mj_copyData(spare, model, plant.data)
+            count[:] = 0
+            twin.step(a)
+            begin = _cpu_clock()
+            for t in range(int(count.min())):
+                for i in range(n):
+                    spare_ctrl[i][:] = recorded[t, i]
+                    mujoco.mj_step(models[i], spares[i], substeps)
+            physics += _cpu_clock() - begin
+            replay_matches &= all(np.array_equal(s.qpos, p.data.qpos)
+                                  for s, p in zip(spares, plants, strict=True))
+            ended += int(np.sum(timed._terminations | timed._truncations))
+    finally:
+        del plant_batch.step
+        timed.close()
+        twin.close()
+    env_ticks = steps * n * ticks
+    return {"total_us": total / env_ticks * 1e6, "physics_us": physics / env_ticks * 1e6,
+            "replay_matches": bool(replay_matches), "episodes_ended": ended}
+
+
+def measure_batched(sizes: tuple[int, ...] = (1, 4, 16), steps: int = 20,
+                    repeats: int = 3, changing_stiffness: bool = False) -> dict[str, Any]:
+    """The batched vector env: per-env tick cost with the pegs on the plate and its ratio to
+    the bare physics of the same ticks (:func:`_paired_batched_run`); medians of ``repeats``
+    runs of ``steps`` agent steps, each after ``WARMUP_STEPS`` from a reset. Actions: see
+    :func:`_action_sequence`. ``replay_matches`` says every replay ended in the env's state
+    (the replayed physics is the env's own, bit for bit)."""
     out: dict[str, Any] = {}
     for n in sizes:
-        envs = BatchedPegInHole(n)
-        actions = np.zeros((n, envs.single_action_space.shape[0]), np.float32)
-
-        def warm_up(envs=envs, actions=actions) -> None:
-            envs.reset(seed=0, options=options)
-            for _ in range(WARMUP_STEPS):
-                envs.step(actions)
-
-        def run(envs=envs, actions=actions, n=n) -> float:
-            warm_up()
-            elapsed = _time_vector_steps(lambda: envs.step(actions), steps)
-            return elapsed / (steps * n * ticks_per_step) * 1e6
-
-        # Each timed run is paired with a replay of its physics right after it, so the ratio
-        # of a pair sees the same machine load; the figures are medians over the pairs.
-        totals, physics = [], []
-        for _ in range(repeats):
-            totals.append(run())
-            warm_up()
-            physics.append(_replayed_physics_us(envs, lambda envs=envs, actions=actions:
-                                                envs.step(actions), steps))
-        envs.close()
+        runs = [_paired_batched_run(n, steps, changing_stiffness, seed=0)
+                for _ in range(repeats)]
+        totals = [r["total_us"] for r in runs]
+        ratios = [r["total_us"] / r["physics_us"] for r in runs]
         total = statistics.median(totals)
         out[str(n)] = {"per_env_tick_us": total, "spread": max(totals) / min(totals),
                        "env_ticks_per_s": 1e6 / total,
-                       "physics_us_per_env_tick": statistics.median(physics),
-                       "ratio_to_physics": statistics.median(
-                           t / p for t, p in zip(totals, physics, strict=True))}
+                       "physics_us_per_env_tick": statistics.median(r["physics_us"]
+                                                                    for r in runs),
+                       "ratio_to_physics": statistics.median(ratios),
+                       "ratio_runs": ratios,
+                       "replay_matches": all(r["replay_matches"] for r in runs),
+                       "episodes_ended_in_timed_steps": sum(r["episodes_ended"] for r in runs)}
+    return out
+
+
+def _independent_env_run(steps: int, barrier: Any, results: Any) -> None:
+    """One process of the parallel ceiling: a lone env on the plate, ``steps`` agent steps
+    timed after all processes are ready (wall clock, comparable across processes)."""
+    env = _make_env()
+    actions = np.zeros(env.action_space.shape, np.float32)
+    env.reset(seed=0, options={"hole_offset": PLATE_OFFSET})
+    for _ in range(WARMUP_STEPS):
+        env.step(actions)
+    barrier.wait()
+    start = time.perf_counter()
+    for _ in range(steps):
+        env.step(actions)
+    results.put((start, time.perf_counter()))
+    env.close()
+
+
+def _independent_throughput(processes: int, steps: int) -> float:
+    """Env ticks per second of ``processes`` lone envs in separate processes that never talk
+    to each other while timed: what the machine gives a vector env's workers, without the
+    pipes, the main process or the batching of actions."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    barrier, results = ctx.Barrier(processes), ctx.Queue()
+    workers = [ctx.Process(target=_independent_env_run, args=(steps, barrier, results))
+               for _ in range(processes)]
+    for w in workers:
+        w.start()
+    spans = [results.get(timeout=600) for _ in workers]
+    for w in workers:
+        w.join()
+    ticks = processes * steps * PegInHoleConfig().control_steps_per_action
+    return ticks / (max(end for _, end in spans) - min(start for start, _ in spans))
+
+
+def measure_workers(repeats: int = 3, worker_steps: int = 150) -> dict[str, Any]:
+    """``AsyncVectorEnv`` and SB3's ``SubprocVecEnv`` with 2 workers against 1, and the same
+    for independent processes (the machine's own 2-core scaling, the ceiling of the two).
+
+    Wall time of ``worker_steps`` agent steps (~1 s: shorter windows measure process
+    scheduling and pipe latency, not throughput; the 300-step episode limit is not reached,
+    so no autoreset is timed). Each repeat measures 1 worker then 2 back to back, and the
+    speedup is the median of those paired ratios, so a change of machine load between repeats
+    does not enter a ratio."""
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    ticks_per_step = PegInHoleConfig().control_steps_per_action
+    options = {"hole_offset": PLATE_OFFSET}
 
     def throughput(make_vec: Callable[[int], Any], workers: int, sb3: bool) -> float:
         envs = make_vec(workers)
-        actions = np.zeros((workers, 15), np.float32)
+        actions = np.zeros((workers, PegInHoleConfig().action.size), np.float32)
         if sb3:
             envs.env_method("reset", seed=0, options=options)
-            step = lambda: envs.step(actions)  # noqa: E731
         else:
             envs.reset(seed=0, options=options)
-            step = lambda: envs.step(actions)  # noqa: E731
         for _ in range(WARMUP_STEPS):
-            step()
+            envs.step(actions)
         start = time.perf_counter()  # wall time: the work is in the worker processes
         for _ in range(worker_steps):
-            step()
+            envs.step(actions)
         rate = worker_steps * workers * ticks_per_step / (time.perf_counter() - start)
         envs.close()
         return rate
 
-    makers = {
-        "async": (lambda w: gym.vector.AsyncVectorEnv([_make_env] * w, context="spawn"), False),
-        "subproc": (lambda w: SubprocVecEnv([_make_env] * w, start_method="spawn"), True),
+    makers: dict[str, Callable[[int], float]] = {
+        "async": lambda w: throughput(
+            lambda w: gym.vector.AsyncVectorEnv([_make_env] * w, context="spawn"), w, False),
+        "subproc": lambda w: throughput(
+            lambda w: SubprocVecEnv([_make_env] * w, start_method="spawn"), w, True),
+        "independent": lambda w: _independent_throughput(w, worker_steps),
     }
-    for name, (make_vec, sb3) in makers.items():
-        rates = {w: statistics.median(throughput(make_vec, w, sb3) for _ in range(repeats))
-                 for w in (1, 2)}
-        out[f"{name}_env_ticks_per_s"] = {str(w): r for w, r in rates.items()}
-        out[f"{name}_speedup_2_vs_1"] = rates[2] / rates[1]
+    out: dict[str, Any] = {}
+    for name, rate_of in makers.items():
+        pairs = [(rate_of(1), rate_of(2)) for _ in range(repeats)]
+        out[f"{name}_env_ticks_per_s"] = {
+            "1": statistics.median(p[0] for p in pairs),
+            "2": statistics.median(p[1] for p in pairs)}
+        ratios = [two / one for one, two in pairs]
+        out[f"{name}_speedup_2_vs_1"] = statistics.median(ratios)
+        out[f"{name}_speedup_runs"] = ratios
     return out
 
 
@@ -406,10 +480,15 @@ def run_benchmark(quick: bool = False) -> dict[str, Any]:
     breakdown = measure_breakdown(repeats=3 if quick else 7, calls=200 if quick else 2000)
     profile = measure_tick_profile(repeats=3 if quick else 7, calls=200 if quick else 2000)
     env = measure_env(steps=20 if quick else 100, repeats=1 if quick else 3)
-    batched = measure_batched(sizes=(1, 4) if quick else (1, 4, 16), steps=2 if quick else 20,
-                              repeats=1 if quick else 5, worker_steps=5 if quick else 150)
+    sizes = (1, 4) if quick else (1, 4, 16)
+    steps, repeats = (2, 1) if quick else (20, 5)
+    batched = measure_batched(sizes=sizes, steps=steps, repeats=repeats)
+    changing = measure_batched(sizes=sizes[-1:], steps=steps, repeats=repeats,
+                               changing_stiffness=True)
+    workers = measure_workers(repeats=1 if quick else 3, worker_steps=5 if quick else 150)
     return {**ticks, "controller_breakdown_us": breakdown, "tick_profile_us": profile, **env,
-            "batched": batched, "scene": repr(SceneConfig())}
+            "batched": {**batched, **workers}, "batched_changing_stiffness": changing,
+            "scene": repr(SceneConfig())}
 
 
 def format_table(result: dict[str, Any]) -> str:
@@ -434,10 +513,14 @@ def format_table(result: dict[str, Any]) -> str:
             lines.append(f"batched N={n}: {figures['per_env_tick_us']:.1f} µs per env tick, "
                          f"physics of the same ticks {figures['physics_us_per_env_tick']:.1f} µs"
                          f" (ratio {figures['ratio_to_physics']:.2f})")
-    for name in ("async", "subproc"):
+    for n, figures in result.get("batched_changing_stiffness", {}).items():
+        lines.append(f"batched N={n}, K changing every step: {figures['per_env_tick_us']:.1f} µs "
+                     f"per env tick (ratio {figures['ratio_to_physics']:.2f})")
+    for name in ("async", "subproc", "independent"):
         if f"{name}_speedup_2_vs_1" in result["batched"]:
+            runs = ", ".join(f"{r:.2f}" for r in result["batched"].get(f"{name}_speedup_runs", []))
             lines.append(f"{name} 2 workers vs 1: "
-                         f"{result['batched'][f'{name}_speedup_2_vs_1']:.2f}x")
+                         f"{result['batched'][f'{name}_speedup_2_vs_1']:.2f}x (runs {runs})")
     return "\n".join(lines)
 
 

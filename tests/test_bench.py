@@ -19,8 +19,12 @@ def test_quick_benchmark_reports_every_figure(tmp_path):
     assert set(result["controller_breakdown_us"]) == {
         "kinematics", "wrench_transform", "admittance", "inverse_kinematics", "joint_control"}
     assert result["agent_steps_per_s"] > 0 and result["real_time_factor"] > 0
-    assert result["batched"]["1"]["per_env_tick_us"] > 0
-    assert result["batched"]["async_speedup_2_vs_1"] > 0
+    for figures in (result["batched"]["1"], result["batched"]["4"],
+                    *result["batched_changing_stiffness"].values()):
+        assert figures["per_env_tick_us"] > figures["physics_us_per_env_tick"] > 0
+        assert figures["replay_matches"]  # the replayed physics is the env's own trajectory
+    for name in ("async", "subproc", "independent"):
+        assert result["batched"][f"{name}_speedup_2_vs_1"] > 0
     assert "tick_us" in format_table(result)
     json.dumps(result, default=float)
 
