@@ -389,86 +389,115 @@ def measure_batched(sizes: tuple[int, ...] = (1, 4, 16), steps: int = 20,
     return out
 
 
-def _independent_env_run(steps: int, barrier: Any, results: Any) -> None:
-    """One process of the parallel ceiling: a lone env on the plate, ``steps`` agent steps
-    timed after all processes are ready (wall clock, comparable across processes)."""
+def _independent_worker(conn: Any) -> None:
+    """A process of the independent-process figure: a lone env that, on ``steps`` from the
+    pipe, resets, runs ``WARMUP_STEPS`` and then ``steps`` timed agent steps, and sends back
+    the wall-clock span of the timed ones (``None`` ends it)."""
     env = _make_env()
     actions = np.zeros(env.action_space.shape, np.float32)
-    env.reset(seed=0, options={"hole_offset": PLATE_OFFSET})
-    for _ in range(WARMUP_STEPS):
-        env.step(actions)
-    barrier.wait()
-    start = time.perf_counter()
-    for _ in range(steps):
-        env.step(actions)
-    results.put((start, time.perf_counter()))
+    while (steps := conn.recv()) is not None:
+        env.reset(seed=0, options={"hole_offset": PLATE_OFFSET})
+        for _ in range(WARMUP_STEPS):
+            env.step(actions)
+        start = time.perf_counter()
+        for _ in range(steps):
+            env.step(actions)
+        conn.send((start, time.perf_counter()))
     env.close()
 
 
-def _independent_throughput(processes: int, steps: int) -> float:
-    """Env ticks per second of ``processes`` lone envs in separate processes that never talk
-    to each other while timed: what the machine gives a vector env's workers, without the
-    pipes, the main process or the batching of actions."""
-    import multiprocessing as mp
+class _IndependentEnvs:
+    """``workers`` processes of :func:`_independent_worker`: the machine's own scaling, with
+    no message between the processes and the main one while a window is timed."""
 
-    ctx = mp.get_context("spawn")
-    barrier, results = ctx.Barrier(processes), ctx.Queue()
-    workers = [ctx.Process(target=_independent_env_run, args=(steps, barrier, results))
-               for _ in range(processes)]
-    for w in workers:
-        w.start()
-    spans = [results.get(timeout=600) for _ in workers]
-    for w in workers:
-        w.join()
-    ticks = processes * steps * PegInHoleConfig().control_steps_per_action
-    return ticks / (max(end for _, end in spans) - min(start for start, _ in spans))
+    def __init__(self, workers: int) -> None:
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")
+        self.pipes, self.processes = [], []
+        for _ in range(workers):
+            parent, child = ctx.Pipe()
+            process = ctx.Process(target=_independent_worker, args=(child,), daemon=True)
+            process.start()
+            self.pipes.append(parent)
+            self.processes.append(process)
+
+    def window(self, steps: int) -> float:
+        """Env ticks per second of one window of ``steps`` agent steps in every process."""
+        for pipe in self.pipes:
+            pipe.send(steps)
+        spans = [pipe.recv() for pipe in self.pipes]
+        elapsed = max(end for _, end in spans) - min(start for start, _ in spans)
+        return len(self.pipes) * steps * PegInHoleConfig().control_steps_per_action / elapsed
+
+    def close(self) -> None:
+        for pipe in self.pipes:
+            pipe.send(None)
+        for process in self.processes:
+            process.join()
 
 
-def measure_workers(repeats: int = 3, worker_steps: int = 150) -> dict[str, Any]:
-    """``AsyncVectorEnv`` and SB3's ``SubprocVecEnv`` with 2 workers against 1, and the same
-    for independent processes (the machine's own 2-core scaling, the ceiling of the two).
+class _VectorWindows:
+    """A vector env of ``workers`` processes (``AsyncVectorEnv`` or SB3's ``SubprocVecEnv``)
+    timed in windows like :class:`_IndependentEnvs`; the reset and warm-up of each window are
+    not timed, so no autoreset falls in a window."""
 
-    Wall time of ``worker_steps`` agent steps (~1 s: shorter windows measure process
-    scheduling and pipe latency, not throughput; the 300-step episode limit is not reached,
-    so no autoreset is timed). Each repeat measures 1 worker then 2 back to back, and the
-    speedup is the median of those paired ratios, so a change of machine load between repeats
-    does not enter a ratio."""
-    import gymnasium as gym
-    from stable_baselines3.common.vec_env import SubprocVecEnv
+    def __init__(self, kind: str, workers: int) -> None:
+        import gymnasium as gym
+        from stable_baselines3.common.vec_env import SubprocVecEnv
 
-    ticks_per_step = PegInHoleConfig().control_steps_per_action
-    options = {"hole_offset": PLATE_OFFSET}
+        self.sb3 = kind == "subproc"
+        self.envs = SubprocVecEnv([_make_env] * workers, start_method="spawn") if self.sb3 \
+            else gym.vector.AsyncVectorEnv([_make_env] * workers, context="spawn")
+        self.actions = np.zeros((workers, PegInHoleConfig().action.size), np.float32)
+        self.workers = workers
 
-    def throughput(make_vec: Callable[[int], Any], workers: int, sb3: bool) -> float:
-        envs = make_vec(workers)
-        actions = np.zeros((workers, PegInHoleConfig().action.size), np.float32)
-        if sb3:
-            envs.env_method("reset", seed=0, options=options)
+    def window(self, steps: int) -> float:
+        options = {"hole_offset": PLATE_OFFSET}
+        if self.sb3:
+            self.envs.env_method("reset", seed=0, options=options)
         else:
-            envs.reset(seed=0, options=options)
+            self.envs.reset(seed=0, options=options)
         for _ in range(WARMUP_STEPS):
-            envs.step(actions)
+            self.envs.step(self.actions)
         start = time.perf_counter()  # wall time: the work is in the worker processes
-        for _ in range(worker_steps):
-            envs.step(actions)
-        rate = worker_steps * workers * ticks_per_step / (time.perf_counter() - start)
-        envs.close()
-        return rate
+        for _ in range(steps):
+            self.envs.step(self.actions)
+        elapsed = time.perf_counter() - start
+        return self.workers * steps * PegInHoleConfig().control_steps_per_action / elapsed
 
-    makers: dict[str, Callable[[int], float]] = {
-        "async": lambda w: throughput(
-            lambda w: gym.vector.AsyncVectorEnv([_make_env] * w, context="spawn"), w, False),
-        "subproc": lambda w: throughput(
-            lambda w: SubprocVecEnv([_make_env] * w, start_method="spawn"), w, True),
-        "independent": lambda w: _independent_throughput(w, worker_steps),
+    def close(self) -> None:
+        self.envs.close()
+
+
+def measure_workers(pairs: int = 8, window_steps: int = 100) -> dict[str, Any]:
+    """Throughput of ``AsyncVectorEnv`` and SB3's ``SubprocVecEnv`` with 2 workers against 1,
+    and of 2 independent processes against 1 (the machine's own 2-core scaling: the ceiling of
+    the vector envs, which add a pipe round trip per agent step and a main process).
+
+    For each kind, a 1-worker and a 2-worker instance are built once and timed in alternating
+    windows of ``window_steps`` agent steps (wall time, ~0.5 s each), ``pairs`` times; the
+    speedup is the median of the ratios of adjacent windows, so a change of machine load
+    (other VMs on the host) enters a ratio only if it falls inside its ~1 s."""
+    makers: dict[str, Callable[[int], Any]] = {
+        "async": lambda w: _VectorWindows("async", w),
+        "subproc": lambda w: _VectorWindows("subproc", w),
+        "independent": _IndependentEnvs,
     }
     out: dict[str, Any] = {}
-    for name, rate_of in makers.items():
-        pairs = [(rate_of(1), rate_of(2)) for _ in range(repeats)]
-        out[f"{name}_env_ticks_per_s"] = {
-            "1": statistics.median(p[0] for p in pairs),
-            "2": statistics.median(p[1] for p in pairs)}
-        ratios = [two / one for one, two in pairs]
+    for name, make in makers.items():
+        one, two = make(1), make(2)
+        try:
+            one.window(2)  # first use: imports, compilation caches, page faults
+            two.window(2)
+            rates = [(one.window(window_steps), two.window(window_steps))
+                     for _ in range(pairs)]
+        finally:
+            one.close()
+            two.close()
+        ratios = [r2 / r1 for r1, r2 in rates]
+        out[f"{name}_env_ticks_per_s"] = {"1": statistics.median(r[0] for r in rates),
+                                          "2": statistics.median(r[1] for r in rates)}
         out[f"{name}_speedup_2_vs_1"] = statistics.median(ratios)
         out[f"{name}_speedup_runs"] = ratios
     return out
@@ -485,7 +514,7 @@ def run_benchmark(quick: bool = False) -> dict[str, Any]:
     batched = measure_batched(sizes=sizes, steps=steps, repeats=repeats)
     changing = measure_batched(sizes=sizes[-1:], steps=steps, repeats=repeats,
                                changing_stiffness=True)
-    workers = measure_workers(repeats=1 if quick else 3, worker_steps=5 if quick else 150)
+    workers = measure_workers(pairs=1 if quick else 8, window_steps=5 if quick else 100)
     return {**ticks, "controller_breakdown_us": breakdown, "tick_profile_us": profile, **env,
             "batched": {**batched, **workers}, "batched_changing_stiffness": changing,
             "scene": repr(SceneConfig())}
