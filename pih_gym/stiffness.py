@@ -96,10 +96,21 @@ def _positive_vector(value: object, name: str, n: int = 6) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- structure
+def _read_only(indices: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    for a in indices:
+        a.flags.writeable = False
+    return indices
+
+
+_UPPER_INDICES = _read_only(np.triu_indices(6, 1))
+_LOWER_INDICES = _read_only(np.tril_indices(6, -1))
+
+
 def off_diagonal_indices(upper: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """(rows, cols) of the 15 strict upper (``np.triu_indices(6, 1)``) or strict lower
-    (``np.tril_indices(6, -1)``) entries of a 6x6 matrix, both in row-major order."""
-    return np.triu_indices(6, 1) if upper else np.tril_indices(6, -1)
+    (``np.tril_indices(6, -1)``) entries of a 6x6 matrix, both in row-major order (read-only
+    arrays, computed once)."""
+    return _UPPER_INDICES if upper else _LOWER_INDICES
 
 
 def triangular_stiffness(
