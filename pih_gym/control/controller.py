@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
+from numba.core import types as nb_types
+from numba.experimental import structref
 
 from pih_gym.config import ControllerConfig
 from pih_gym.control.admittance import Admittance, AdmittanceState, BatchRow, admittance_stage
@@ -161,6 +163,70 @@ def controller_tick(active, dob, q, v, reading, cmd_pos, cmd_rot, cmd_twist,
                     saturated, out_torque)
 
 
+#: :func:`controller_tick`'s arguments after the command, in order: constants and state views.
+TICK_FIELDS = (
+    "chain_rot", "chain_trans", "axis", "frame_rot", "frame_trans", "link_mass", "link_com",
+    "gravity", "tool_mass", "tool_com", "tare_ticks", "tare_total", "tare_count", "tare_offset",
+    "tare_done", "m_over_ts2", "d_over_ts", "ts", "displacement", "adm_velocity",
+    "adm_acceleration", "previous", "system_inverse", "iterations", "velocity_limits", "lower",
+    "upper", "q_cmd", "v_cmd", "a_cmd", "wrench", "ik_error", "kp", "kd", "inertia",
+    "torque_limits", "alpha", "feedforward", "disturbance", "last_torque", "last_velocity",
+    "started", "saturated", "out_torque",
+)
+
+
+@structref.register
+class TickArgumentsType(nb_types.StructRef):
+    """Numba type of :class:`TickArguments`."""
+
+    def preprocess_fields(self, fields):
+        return tuple((name, nb_types.unliteral(typ)) for name, typ in fields)
+
+
+class TickArguments(structref.StructRefProxy):
+    """:func:`controller_tick`'s constants and state views (:data:`TICK_FIELDS`) in one
+    object, built once per row range: numba then checks the type of one argument per tick
+    instead of 44 (the checks cost ~4 µs a call, more than the whole tick of one env's maths)."""
+
+
+structref.define_proxy(TickArguments, TickArgumentsType, list(TICK_FIELDS))
+
+
+@numba.njit(cache=True)
+def pack_tick_arguments(chain_rot, chain_trans, axis, frame_rot, frame_trans, link_mass,
+                         link_com, gravity, tool_mass, tool_com, tare_ticks, tare_total,
+                         tare_count, tare_offset, tare_done, m_over_ts2, d_over_ts, ts,
+                         displacement, adm_velocity, adm_acceleration, previous, system_inverse,
+                         iterations, velocity_limits, lower, upper, q_cmd, v_cmd, a_cmd, wrench,
+                         ik_error, kp, kd, inertia, torque_limits, alpha, feedforward,
+                         disturbance, last_torque, last_velocity, started, saturated,
+                         out_torque):
+    """A :class:`TickArguments` (built in compiled code: the proxy's own constructor would be
+    compiled anew in every process)."""
+    return TickArguments(chain_rot, chain_trans, axis, frame_rot, frame_trans, link_mass,
+                         link_com, gravity, tool_mass, tool_com, tare_ticks, tare_total,
+                         tare_count, tare_offset, tare_done, m_over_ts2, d_over_ts, ts,
+                         displacement, adm_velocity, adm_acceleration, previous, system_inverse,
+                         iterations, velocity_limits, lower, upper, q_cmd, v_cmd, a_cmd, wrench,
+                         ik_error, kp, kd, inertia, torque_limits, alpha, feedforward,
+                         disturbance, last_torque, last_velocity, started, saturated,
+                         out_torque)
+
+
+@numba.njit(cache=True)
+def packed_controller_tick(active, dob, q, v, reading, cmd_pos, cmd_rot, cmd_twist, s):
+    """:func:`controller_tick` with its constants and state in ``s`` (:class:`TickArguments`)."""
+    controller_tick(active, dob, q, v, reading, cmd_pos, cmd_rot, cmd_twist, s.chain_rot,
+                    s.chain_trans, s.axis, s.frame_rot, s.frame_trans, s.link_mass, s.link_com,
+                    s.gravity, s.tool_mass, s.tool_com, s.tare_ticks, s.tare_total,
+                    s.tare_count, s.tare_offset, s.tare_done, s.m_over_ts2, s.d_over_ts, s.ts,
+                    s.displacement, s.adm_velocity, s.adm_acceleration, s.previous,
+                    s.system_inverse, s.iterations, s.velocity_limits, s.lower, s.upper,
+                    s.q_cmd, s.v_cmd, s.a_cmd, s.wrench, s.ik_error, s.kp, s.kd, s.inertia,
+                    s.torque_limits, s.alpha, s.feedforward, s.disturbance, s.last_torque,
+                    s.last_velocity, s.started, s.saturated, s.out_torque)
+
+
 class BatchedAdmittanceController:
     """The admittance controller of ``n`` envs, stepped together (see the module docstring).
 
@@ -210,7 +276,7 @@ class BatchedAdmittanceController:
         attributes["_arguments"] = {}  # views: rebuilt after unpickling
         return attributes
 
-    def _kernel_arguments(self, rows: slice) -> tuple:
+    def _kernel_arguments(self, rows: slice) -> TickArguments:
         """:func:`controller_tick`'s arguments after the command: constants and the state
         arrays of ``rows`` (views), built once per row range and kept."""
         key = (rows.start, rows.stop)
@@ -218,7 +284,7 @@ class BatchedAdmittanceController:
             c, a, t, j = (self.commands, self.admittance_state, self.tare_state,
                           self.joint_state)
             adm, joint, robot = self._admittance, self._joint, self.robot
-            self._arguments[key] = (
+            self._arguments[key] = pack_tick_arguments(
                 *self.chain.arrays(), robot.tool.mass_kg, robot.tool.com_in_sensor_m,
                 self.config.tare_ticks, t.total[rows], t.count[rows], t.offset[rows],
                 t.done[rows], adm.m_over_ts2, adm.d_over_ts, self.ts, a.displacement[rows],
@@ -234,8 +300,8 @@ class BatchedAdmittanceController:
 
     def _tick(self, active, q, v, reading, cmd_p, cmd_r, cmd_tw, rows=slice(None)):
         dob = self.config.joint.mode == "dob"
-        controller_tick(active, dob, q, v, reading, cmd_p, cmd_r, cmd_tw,
-                        *self._kernel_arguments(rows))
+        packed_controller_tick(active, dob, q, v, reading, cmd_p, cmd_r, cmd_tw,
+                               self._kernel_arguments(rows))
         if not dob:  # computed-torque mode: Pinocchio's inverse dynamics, env by env
             for i in np.flatnonzero(active):
                 row = range(self.num_envs)[rows][i]
