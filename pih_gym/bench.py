@@ -15,10 +15,15 @@ and on the default env's scene and settings:
 * ``agent_steps_per_s`` and ``real_time_factor`` — ``env.step`` with the analytic policy;
 * ``batched`` — per-env tick cost of N = 1, 4, 16 envs of the batched vector env
   (:class:`~pih_gym.envs.vector.BatchedPegInHole`: whole agent steps, env code included) with
-  the pegs pressed on the plate, and its ratio to the bare physics of the same ticks (the
-  recorded trajectories replayed with ``mj_step`` alone: the env's contact states differ from
-  the pressed state of ``bare_physics_us_per_tick``); the throughput of ``AsyncVectorEnv`` and
-  SB3's ``SubprocVecEnv`` with 2 workers against 1.
+  the pegs pressed on the plate and a constant K, and its ratio to the bare physics of the same
+  ticks: each agent step is paired with a replay of its ticks (``mj_step`` alone, on copies of
+  the states a twin env had before the step; checked to end in the env's state bit for bit:
+  ``replay_matches``). The env's contact states differ from the pressed state of
+  ``bare_physics_us_per_tick``, hence the pairing. ``batched_changing_stiffness``: the same at
+  N = 16 with a new random K every agent step. Also in ``batched``: the throughput of
+  ``AsyncVectorEnv`` and SB3's ``SubprocVecEnv`` with 2 workers against 1, and of 2
+  independent processes against 1 (the machine's own scaling, the ceiling of the two), from
+  alternating timed windows (:func:`measure_workers`).
 
 Every figure is the median of repeated runs; the spread (max/min of the repeats) is reported,
 so noisy numbers are visible. In-process figures are CPU time of this process
