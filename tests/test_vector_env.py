@@ -32,8 +32,12 @@ def _assert_info_equal(vector_info: dict, i: int, info: dict, where: str) -> Non
             np.testing.assert_array_equal(np.asarray(got), np.asarray(value), err_msg=where + key)
 
 
-@pytest.mark.parametrize("kwargs", [SHORT, {**SHORT, "observe_velocity": True,
-                                            "observe_stiffness": True, "friction": 0.3}])
+@pytest.mark.parametrize("kwargs", [
+    SHORT,
+    {**SHORT, "observe_velocity": True, "observe_stiffness": True, "friction": 0.3},
+    # a new plant at every reset: the batch's PlantBatch must rebind to it
+    {**SHORT, "clearance_range_m": (2e-5, 8e-5), "friction_range": (0.2, 0.5)},
+])
 def test_batch_equals_separate_envs_bitwise_over_episodes_with_autoreset(kwargs):
     n, seed = 3, 11
     batch = BatchedPegInHole(n, **kwargs)
@@ -62,6 +66,8 @@ def test_batch_equals_separate_envs_bitwise_over_episodes_with_autoreset(kwargs)
             assert terminated[i] == term and truncated[i] == trunc, where
             _assert_info_equal(info, i, inf, where)
             needs_reset[i] = term or trunc
+            for e in (batch.envs[i], env):  # the env's own plant is the one stepped
+                assert abs(e.loop.plant.time_s - e.loop.time_s) < 1e-9, where
     assert resets >= n  # every env went through at least one autoreset
     batch.close()
 
