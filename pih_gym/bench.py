@@ -278,8 +278,10 @@ WARMUP_STEPS = 10
 PLATE_OFFSET = (0.005, 0.0)
 
 
-#: Range of the random actions of the changing-K batched figure (a fraction of the action box:
-#: the full box tips pegs over within the timed steps, and an autoreset is not what is timed).
+#: Range of the random actions of the changing-K batched figure, as a fraction of the action
+#: box: moderate off-diagonal terms. What is timed is the cost of a K that changes, whatever
+#: its size. ``episodes_ended_in_timed_steps`` counts any episode that ends while timed; it
+#: was 0 in every run, and also once with the full box.
 CHANGING_ACTION_RANGE = 0.3
 
 
