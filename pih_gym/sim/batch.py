@@ -87,11 +87,19 @@ def _states_bad(active, qpos, qvel, speed_limit, bad):
     return any_bad
 
 
-def _typed(arrays: list[np.ndarray]) -> List:
+@numba.njit(cache=True)
+def _typed_list(arrays):
+    """A numba typed list of the arrays of a tuple (views, not copies). Built in cached
+    compiled code: appending from Python compiles the list's methods anew in every process
+    (~0.6 s)."""
     typed = List()
     for a in arrays:
         typed.append(a)
     return typed
+
+
+def _typed(arrays: list[np.ndarray]) -> List:
+    return _typed_list(tuple(arrays))
 
 
 class PlantBatch:
