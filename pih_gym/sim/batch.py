@@ -25,7 +25,6 @@ from numba.typed import List
 
 from pih_gym.sim.plant import (
     DIVERGED_JOINT_SPEED_RAD_S,
-    NOISE_BLOCK_READINGS,
     Plant,
     _prepare_step,
     _sensor_reading,
@@ -141,8 +140,7 @@ class PlantBatch:
                             self._noise_block, self._noise_next, self._noise_std, self._bias,
                             q_out, v_out, reading_out):
             for plant in self.plants:
-                if plant._noise_next[0] == NOISE_BLOCK_READINGS:
-                    plant._refill_noise()
+                plant._refill_noise_if_spent()
 
     def step(self, torques: np.ndarray, active: np.ndarray, index: Sequence[int],
              diverged: np.ndarray) -> bool:

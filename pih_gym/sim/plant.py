@@ -347,6 +347,11 @@ class Plant:
     def _advance_noise(self) -> None:
         """One reading's draws used: the next row, or a new block when this one is spent."""
         self._noise_next[0] += 1
+        self._refill_noise_if_spent()
+
+    def _refill_noise_if_spent(self) -> None:
+        """A new block when every row of this one has been used (a :class:`PlantBatch`
+        advances the row in compiled code and calls this after)."""
         if self._noise_next[0] == NOISE_BLOCK_READINGS:
             self._refill_noise()
 
