@@ -316,6 +316,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_soak_arguments(soak)
     soak.set_defaults(func=_soak)
+
+    video = sub.add_parser(
+        "video", help="one episode to .mp4/.gif: the contact close-up beside its wrench, tilt, "
+                      "lateral error and K",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    from pih_gym.video import add_arguments as add_video_arguments
+
+    add_video_arguments(video)
+    video.set_defaults(func=_video)
     return parser
 
 
@@ -327,6 +336,12 @@ def _curves(args: argparse.Namespace) -> int:
 
 def _soak(args: argparse.Namespace) -> int:
     from pih_gym.soak import run
+
+    return run(args)
+
+
+def _video(args: argparse.Namespace) -> int:
+    from pih_gym.video import run
 
     return run(args)
 
