@@ -170,7 +170,7 @@ def _sweep_report(args: argparse.Namespace) -> int:
 def _with_ray_hint(func: Any) -> Any:
     """A sub-command that may need Ray: without it, exit 2 with the install hint."""
     def run(args: argparse.Namespace) -> int:
-        from pih_gym.sweep.cluster import RayUnavailableError
+        from pih_gym.execution import RayUnavailableError
 
         try:
             return func(args)

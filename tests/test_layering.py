@@ -35,8 +35,6 @@ KNOWN: set[tuple[str, str]] = {
     ("envs/vector.py", "self.venv._observations"),
     ("envs/vector.py", "self.venv._started"),
     ("envs/vector.py", "self.venv._step_envs"),
-    ("evaluation.py", "env._t0"),
-    ("evaluation.py", "getattr(env, '_approach', None)"),
     ("sim/batch.py", "from pih_gym.sim.plant import _prepare_step"),
     ("sim/batch.py", "from pih_gym.sim.plant import _sensor_reading"),
     ("sim/batch.py", "from pih_gym.sim.plant import _state_is_bad"),
@@ -61,7 +59,6 @@ KNOWN: set[tuple[str, str]] = {
     ("training/curves.py", "from pih_gym.plots import _pyplot"),
     # dependency arrows
     ("envs/vector.py", "import stable_baselines3"),
-    ("evaluation.py", "import pih_gym.sweep"),
     ("plots.py", "import pih_gym.experiments"),
 }
 

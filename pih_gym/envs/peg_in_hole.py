@@ -114,6 +114,12 @@ class PegInHoleEnv(gym.Env):
         """Agent period [s]."""
         return self.config.agent_period_s
 
+    def commanded_tip_position(self) -> np.ndarray:
+        """The current commanded tip position [m], world frame (NaN before the first reset)."""
+        if self._approach is None:
+            return np.full(3, np.nan)
+        return self._approach(self.loop.time_s - self._t0).position
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         options = dict(options or {})

@@ -9,12 +9,12 @@
   summary.
 * :mod:`~pih_gym.sweep.report` — ``pih-gym sweep-report``: mean ± 95 % CI over seeds, learning
   curves; pure Python.
-* :mod:`~pih_gym.sweep.cluster` — the optional Ray dependency, a local instance or a cluster.
 * :mod:`~pih_gym.sweep.stats` — the Student t quantile.
 
 Ray is the ``sweep`` extra (``pip install 'pih-gym[sweep]'``) and is imported only by
-:mod:`~pih_gym.sweep.runner` and :mod:`~pih_gym.sweep.cluster`, when a sweep or a ``--ray``
-evaluation runs. ``docs/sweeps.md`` describes the file format and a two-machine cluster.
+:mod:`~pih_gym.sweep.runner` and :mod:`pih_gym.execution` (the Ray session, shared with the
+evaluation), when a sweep or a ``--ray`` evaluation runs. ``docs/sweeps.md`` describes the
+file format and a two-machine cluster.
 """
 
 from __future__ import annotations

@@ -137,7 +137,7 @@ def run_sweep(spec: SweepSpec, sweep_dir: str | Path, *, address: str | None = N
 def _run_on_tune(trials: Sequence[TrialSpec], sweep_dir: Path, address: str | None,
                  num_cpus: int | None, argv: list[str], verbose: int) -> dict[str, str]:
     """Run ``trials`` as one Tune experiment; returns trial name → error of the failed ones."""
-    from pih_gym.sweep.cluster import cluster_cpus, ray_session
+    from pih_gym.execution import cluster_cpus, ray_session
 
     os.environ.setdefault("RAY_AIR_NEW_OUTPUT", "0")  # the classic, quieter reporter
     with ray_session(address, num_cpus) as ray:

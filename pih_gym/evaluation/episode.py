@@ -1,0 +1,137 @@
+"""One evaluation episode: the env of a policy and peg, the episode with a fixed hole position
+error, and its time series (paper Fig. exp_res).
+
+An episode fixes the hole's position error with ``env.reset(seed=…, options={"hole_offset":
+(dx, dy)})`` — ``(dx, dy)`` is the true minus the nominal hole position, the paper's error — and
+runs the policy until success, failure or the time limit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pih_gym.evaluation.grid import PEG_ENV_IDS
+
+__all__ = ["check_policies", "make_env", "run_episode"]
+
+
+def make_env(policy: str | Path, peg_mm: int, env_kwargs: dict[str, Any] | None = None):
+    """``gymnasium.make`` of the peg's env for a policy: its action mode (and, for a saved
+    model, its ``env_kwargs.json``), then ``env_kwargs`` on top; the time limit follows the
+    resolved config's ``max_episode_s``."""
+    import gymnasium as gym
+
+    import pih_gym  # noqa: F401  (registers the envs)
+    from pih_gym.envs.config import PegInHoleConfig
+    from pih_gym.policies import policy_env_kwargs
+
+    if peg_mm not in PEG_ENV_IDS:
+        raise ValueError(f"peg must be one of {sorted(PEG_ENV_IDS)} (mm), got {peg_mm!r}")
+    env_id = PEG_ENV_IDS[peg_mm]
+    kwargs = {**policy_env_kwargs(policy), **(env_kwargs or {})}
+    config = PegInHoleConfig.from_kwargs(**{**gym.spec(env_id).kwargs, **kwargs})
+    return gym.make(env_id, max_episode_steps=config.max_episode_steps, **kwargs)
+
+
+
+def check_policies(policies: Sequence[str | Path], pegs: Sequence[int],
+                    env_kwargs: dict[str, Any]) -> None:
+    """Fail before any episode runs: unknown names, missing files, bad env options, and
+    baselines their action mode cannot express."""
+    import gymnasium as gym
+
+    import pih_gym  # noqa: F401
+    from pih_gym.envs.config import PegInHoleConfig
+    from pih_gym.policies import baseline_policy, is_baseline, policy_env_kwargs
+
+    for policy in policies:
+        kwargs = {**policy_env_kwargs(policy), **env_kwargs}
+        for peg in pegs:
+            config = PegInHoleConfig.from_kwargs(**{**gym.spec(PEG_ENV_IDS[peg]).kwargs,
+                                                    **kwargs})
+            if is_baseline(policy):
+                baseline_policy(str(policy), config)
+
+
+
+def _record(env: Any, info: dict[str, Any]) -> dict[str, Any]:
+    """One sample of the time series: controller state and (privileged) true tip pose."""
+    loop = env.loop
+    controller = loop.controller
+    tip, _ = loop.plant.tip_pose()
+    hole, _ = loop.plant.hole_pose()
+    surface_z = env.config.scene.nominal_hole_position_m[2]
+    return {
+        "time_s": info["sim_time_s"],
+        "command_z_mm": 1e3 * (env.commanded_tip_position()[2] - surface_z),
+        "tip_z_mm": 1e3 * (tip[2] - surface_z),
+        "wrench": controller.wrench.copy(),
+        "displacement": controller.admittance.displacement.copy(),
+        "tip_error_mm": 1e3 * (tip[:2] - hole[:2]),
+        "lateral_error_mm": 1e3 * info["lateral_error_m"],
+        "insertion_depth_mm": 1e3 * info["insertion_depth_m"],
+    }
+
+
+def _stack(samples: list[dict[str, Any]]) -> dict[str, np.ndarray]:
+    trace: dict[str, np.ndarray] = {}
+    for key in ("time_s", "command_z_mm", "tip_z_mm", "lateral_error_mm", "insertion_depth_mm"):
+        trace[key] = np.array([s[key] for s in samples], dtype=float)
+    wrench = np.array([s["wrench"] for s in samples])  # (T, 6)
+    displacement = np.array([s["displacement"] for s in samples])  # (T, 6)
+    error = np.array([s["tip_error_mm"] for s in samples])  # (T, 2)
+    for i, name in enumerate(("f_x_n", "f_y_n", "f_z_n", "tau_x_nm", "tau_y_nm", "tau_z_nm")):
+        trace[name] = wrench[:, i]
+    trace["dx_admittance_mm"] = 1e3 * displacement[:, 0]
+    trace["dy_admittance_mm"] = 1e3 * displacement[:, 1]
+    trace["dz_admittance_mm"] = 1e3 * displacement[:, 2]
+    trace["error_x_mm"] = error[:, 0]
+    trace["error_y_mm"] = error[:, 1]
+    return trace
+
+
+def run_episode(env: Any, policy: Any, offset_mm: tuple[float, float], seed: int,
+                record: bool = False) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
+    """One episode with the hole error ``offset_mm``; returns the result fields (those of
+    :class:`EpisodeResult` after ``trial``) and, with ``record``, the time series."""
+    unwrapped = env.unwrapped
+    offset_m = (1e-3 * offset_mm[0], 1e-3 * offset_mm[1])
+    obs, info = env.reset(seed=int(seed), options={"hole_offset": offset_m})
+    samples = [_record(unwrapped, info)] if record else []
+    state = None
+    start = True
+    steps = 0
+    terminated = truncated = False
+    while not (terminated or truncated):
+        action, state = policy.predict(obs, state=state, episode_start=np.array([start]),
+                                       deterministic=True)
+        start = False
+        obs, _, terminated, truncated, info = env.step(action)
+        steps += 1
+        if record:
+            samples.append(_record(unwrapped, info))
+    success = bool(info["is_success"])
+    if success:
+        outcome = "success"
+    elif info.get("diverged"):
+        outcome = "diverged"
+    elif terminated:
+        lost = info["lateral_error_m"] > unwrapped.config.lost_distance_m
+        outcome = "lost" if lost else "force"
+    else:
+        outcome = "timeout"
+    time_s = info["insertion_time_s"]
+    fields = {
+        "success": success,
+        "insertion_time_s": float(time_s) if success and time_s is not None else math.nan,
+        "max_force_n": float(info["max_force_n"]),
+        "final_lateral_error_mm": 1e3 * float(info["lateral_error_m"]),
+        "outcome": outcome,
+        "steps": steps,
+    }
+    return fields, (_stack(samples) if record else None)
