@@ -1,17 +1,18 @@
-"""Figures (matplotlib, headless ``Agg`` backend)."""
+"""Figures (matplotlib, headless ``Agg`` backend). They take plain data (arrays, tuples,
+:class:`InductionCurve`), not the objects of the experiments that draw them."""
 
 from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:
-    from pih_gym.experiments.induction import InductionRun
+import numpy as np
 
 
-def _pyplot():
+def pyplot():
+    """``matplotlib.pyplot`` on the headless ``Agg`` backend (for every figure of the package)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -20,23 +21,43 @@ def _pyplot():
     return plt
 
 
-def plot_induction(runs: Sequence[InductionRun], path: str | Path) -> None:
+@dataclass(frozen=True)
+class InductionCurve:
+    """One run of the induction experiment as :func:`plot_induction` draws it."""
+
+    name: str
+    """The stiffness matrix's name (``K_n20``, ``K_d30``, …)."""
+    kind: str
+    """``"symmetric"`` or ``"asymmetric"``: the column it is drawn in."""
+    design_mm: float
+    """The designed lateral response Δy [mm] (dotted line)."""
+    mu: float
+    """Friction coefficient of the plate: the row it is drawn in."""
+    time_s: np.ndarray
+    lateral_mm: np.ndarray
+    """Lateral response Δy(t) of the true tip [mm]."""
+    normal_force_n: np.ndarray
+    """The controller's tip force f_z(t) [N]."""
+    diverged: bool = False
+
+
+def plot_induction(curves: Sequence[InductionCurve], path: str | Path) -> None:
     """Lateral response Δy(t) per matrix (columns: symmetric, asymmetric; rows: μ) and the
     normal force f_z(t), as the paper's Figs. result_sim2_1 / result_sim2_2."""
-    plt = _pyplot()
-    frictions = sorted({run.mu for run in runs}, reverse=True)
+    plt = pyplot()
+    frictions = sorted({curve.mu for curve in curves}, reverse=True)
     fig, axes = plt.subplots(len(frictions), 3, figsize=(14, 3.6 * len(frictions)),
                              squeeze=False, sharex=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for row, mu in enumerate(frictions):
         ax_sym, ax_asym, ax_fz = axes[row]
-        for i, run in enumerate(r for r in runs if r.mu == mu):
-            ax = ax_sym if run.matrix.kind == "symmetric" else ax_asym
+        for i, curve in enumerate(c for c in curves if c.mu == mu):
+            ax = ax_sym if curve.kind == "symmetric" else ax_asym
             colour = colours[i % len(colours)]
-            label = run.matrix.name + (" (diverged)" if run.diverged else "")
-            ax.plot(run.time_s, run.lateral_mm, color=colour, label=label)
-            ax.axhline(run.matrix.design_mm, color=colour, ls=":", lw=0.8)
-            ax_fz.plot(run.time_s, run.normal_force_n, color=colour, label=run.matrix.name,
+            label = curve.name + (" (diverged)" if curve.diverged else "")
+            ax.plot(curve.time_s, curve.lateral_mm, color=colour, label=label)
+            ax.axhline(curve.design_mm, color=colour, ls=":", lw=0.8)
+            ax_fz.plot(curve.time_s, curve.normal_force_n, color=colour, label=curve.name,
                        lw=0.8)
         ax_sym.set_title(f"symmetric K_d, μ = {mu:g}")
         ax_asym.set_title(f"asymmetric (triangular) K_n, μ = {mu:g}")
@@ -69,8 +90,6 @@ def _cell_edges(values: Sequence[float]) -> list[float]:
 
 def _success_grid(ax, locations, wins, totals):
     """Success rate per location as coloured cells with ``wins/total`` written in them."""
-    import numpy as np
-
     xs = sorted({float(x) for x, _ in locations})
     ys = sorted({float(y) for _, y in locations})
     rate = np.full((len(ys), len(xs)), np.nan)
@@ -96,7 +115,7 @@ def plot_success_heatmap(locations: Sequence[tuple[float, float]], wins: Sequenc
                          totals: Sequence[int], path: str | Path, title: str = "") -> Path:
     """Success rate per hole position error (the paper's Fig. exp_sr as a heat map), the counts
     ``wins/total`` in the cells. ``locations`` are ``(dx_mm, dy_mm)``."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(4.8, 4.2))
     mesh = _success_grid(ax, locations, wins, totals)
     fig.colorbar(mesh, ax=ax, label="success rate")
@@ -114,7 +133,7 @@ def plot_success_overview(
 ) -> Path:
     """All success heat maps in one figure: ``panels`` of ``(title, locations, wins, totals)``
     in reading order, ``columns`` per row (default: up to 4)."""
-    plt = _pyplot()
+    plt = pyplot()
     columns = columns or min(4, len(panels))
     rows = -(-len(panels) // columns)
     fig, axes = plt.subplots(rows, columns, figsize=(3.3 * columns + 1.0, 3.3 * rows),
@@ -144,12 +163,12 @@ def plot_episode(trace: dict, path: str | Path, title: str = "",
 
     ``trace``: arrays keyed ``time_s, command_z_mm, tip_z_mm, f_x_n, f_y_n, f_z_n, tau_x_nm,
     tau_y_nm, dx_admittance_mm, dy_admittance_mm, error_x_mm, error_y_mm, lateral_error_mm``
-    (see :func:`pih_gym.evaluation.run_episode`). Heights are relative to the nominal plate
+    (see :func:`pih_gym.evaluation.episode.run_episode`). Heights are relative to the nominal plate
     surface; the error is the true tip minus the true hole axis (privileged).
     """
     import math
 
-    plt = _pyplot()
+    plt = pyplot()
     t = trace["time_s"]
     fig, axes = plt.subplots(4, 1, figsize=(8, 9.5), sharex=True)
     ax = axes[0]

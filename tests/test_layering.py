@@ -54,12 +54,8 @@ KNOWN: set[tuple[str, str]] = {
     ("sim/batch.py", "plant._refill_noise_if_spent"),
     ("sim/batch.py", "plant._badqacc"),
     ("sim/batch.py", "self.plants[i]._restore_after_divergence"),
-    ("training/callbacks.py", "from pih_gym.training.checkpoints import _fsync_path"),
-    ("training/callbacks.py", "from pih_gym.training.checkpoints import _rename"),
-    ("training/curves.py", "from pih_gym.plots import _pyplot"),
     # dependency arrows
     ("envs/vector.py", "import stable_baselines3"),
-    ("plots.py", "import pih_gym.experiments"),
 }
 
 #: Module prefix → top-level packages it must not import (the arrows of DESIGN.md).

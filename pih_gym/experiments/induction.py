@@ -185,7 +185,9 @@ def reproduce_induction(
         for run in runs:
             writer.writerow([run.matrix.name, run.matrix.kind, f"{run.matrix.design_mm:g}",
                              f"{run.mu:g}", f"{run.response_mm:.4f}", f"{run.settled_fz_n:.4f}"])
-    from pih_gym.plots import plot_induction
+    from pih_gym.plots import InductionCurve, plot_induction
 
-    plot_induction(runs, out / "induction.png")
+    plot_induction([InductionCurve(r.matrix.name, r.matrix.kind, r.matrix.design_mm, r.mu,
+                                   r.time_s, r.lateral_mm, r.normal_force_n, r.diverged)
+                    for r in runs], out / "induction.png")
     return runs

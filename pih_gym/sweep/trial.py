@@ -102,8 +102,9 @@ def run_trial(spec: TrialSpec, sweep_dir: str | Path, *, argv: Sequence[str] = (
               ) -> dict[str, Any]:
     """Run one trial into ``sweep_dir / spec.name`` (see the module docstring) and return its
     result (``sweep_result.json``: ``trial``, ``metrics``, ``training``, ``finished``)."""
+    from pih_gym.artifacts import MODEL_FILE, MODEL_META_FILE
     from pih_gym.evaluation import evaluate, summary_markdown, write_results_csv
-    from pih_gym.training.checkpoints import MODEL_FILE, MODEL_META_FILE, atomic_write_json
+    from pih_gym.training.checkpoints import atomic_write_json
 
     run_dir = Path(sweep_dir) / spec.name
     done = finished_result(run_dir, spec)

@@ -17,12 +17,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
-from pih_gym.training.checkpoints import (
-    CheckpointManager,
-    _fsync_path,
-    _rename,
-    publish_model,
-)
+from pih_gym.training.checkpoints import CheckpointManager, durable_replace, publish_model
 
 EVALUATIONS_FILE = "evaluations.npz"
 
@@ -138,8 +133,6 @@ class HeldOutEvalCallback(EvalCallback):
         result = super()._on_step()
         tmp = Path(self.log_path + ".npz")
         if tmp.is_file():
-            _fsync_path(tmp)
-            _rename(tmp, self.evaluations_path)
-            _fsync_path(self.log_dir)
+            durable_replace(tmp, self.evaluations_path)
         self.elapsed_s += time.perf_counter() - start
         return result

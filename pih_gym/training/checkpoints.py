@@ -34,14 +34,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pih_gym.artifacts import (
+    ENV_KWARGS_FILE,
+    MODEL_FILE,
+    MODEL_META_FILE,
+    REPLAY_BUFFER_FILE,
+    VECNORMALIZE_FILE,
+)
+
 CHECKPOINTS_DIR = "checkpoints"
 MARKER_FILE = "checkpoint.json"
 LATEST_FILE = "latest"
-MODEL_FILE = "model.zip"
-VECNORMALIZE_FILE = "vecnormalize.pkl"
-REPLAY_BUFFER_FILE = "replay_buffer.pkl"
-ENV_KWARGS_FILE = "env_kwargs.json"
-MODEL_META_FILE = "model.json"
 _STEP_DIR = re.compile(r"^step_(\d+)$")
 
 
@@ -60,20 +63,28 @@ def _rename(src: Path, dst: Path) -> None:
     os.replace(src, dst)
 
 
+def durable_replace(src: str | Path, dst: str | Path) -> Path:
+    """Move the finished file ``src`` over ``dst`` (same directory) for good: fsync ``src``,
+    rename it atomically, fsync the directory. Readers of ``dst`` see the old or the new file,
+    never a partial one, also after a crash. Returns ``dst``."""
+    src, dst = Path(src), Path(dst)
+    _fsync_path(src)
+    _rename(src, dst)
+    _fsync_path(dst.parent)
+    return dst
+
+
 def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     """Write ``path`` through ``write(tmp_path)`` into a temporary name in the same directory,
-    fsync, then rename over ``path``; readers see the old or the new file, never a partial one."""
+    then :func:`durable_replace` it over ``path``."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}")
     try:
         write(tmp)
-        _fsync_path(tmp)
-        _rename(tmp, path)
+        return durable_replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-    _fsync_path(path.parent)
-    return path
 
 
 def atomic_write_text(path: str | Path, text: str) -> Path:
@@ -223,8 +234,9 @@ class CheckpointManager:
 def publish_model(model: Any, vecnormalize: Any | None, target_dir: str | Path, *,
                   meta: Mapping[str, Any], env_kwargs: Mapping[str, Any]) -> Path:
     """Write ``model.zip`` with ``vecnormalize.pkl``, ``env_kwargs.json`` and ``model.json``
-    into ``target_dir`` (the layout :func:`pih_gym.policies.load_policy` reads), each file
-    atomically, ``model.zip`` last. Returns the model path."""
+    into ``target_dir`` (the layout of :mod:`pih_gym.artifacts`, which
+    :func:`pih_gym.policies.load_policy` reads), each file atomically, ``model.zip`` last.
+    Returns the model path."""
     target = Path(target_dir)
     target.mkdir(parents=True, exist_ok=True)
     atomic_write_json(target / ENV_KWARGS_FILE, dict(env_kwargs))
@@ -235,14 +247,10 @@ def publish_model(model: Any, vecnormalize: Any | None, target_dir: str | Path, 
     else:
         (target / VECNORMALIZE_FILE).unlink(missing_ok=True)
     # model.save appends ".zip" to a path without it: give the temporary name the suffix.
-    path = target / MODEL_FILE
     tmp = target / f".model.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}.zip"
     try:
         model.save(tmp)
-        _fsync_path(tmp)
-        _rename(tmp, path)
+        return durable_replace(tmp, target / MODEL_FILE)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-    _fsync_path(target)
-    return path

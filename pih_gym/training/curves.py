@@ -116,9 +116,9 @@ def plot_curves(runs: Mapping[str, str | Path], path: str | Path, *, window: int
     """Success rate and return vs agent steps of each run (label → run dir) in one PNG:
     rolling mean of ``window`` training episodes (line) and the held-out evaluations (dots).
     ``baselines`` (label → success rate) are drawn as horizontal lines on the success panel."""
-    from pih_gym.plots import _pyplot
+    from pih_gym.plots import pyplot
 
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax_success, ax_return) = plt.subplots(1, 2, figsize=(11, 5), layout="constrained")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, (label, run_dir) in enumerate(runs.items()):

@@ -22,7 +22,6 @@ import datetime as dt
 import importlib.util
 import json
 import os
-import pickle
 import platform
 import subprocess
 import sys
@@ -32,9 +31,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pih_gym.artifacts import MODEL_META_FILE, load_model, load_vecnormalize, model_file
+from pih_gym.execution import set_torch_threads
 from pih_gym.training.checkpoints import (
-    MODEL_META_FILE,
-    VECNORMALIZE_FILE,
     Checkpoint,
     CheckpointManager,
     atomic_write_json,
@@ -133,7 +132,6 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
 
     ``progress_bar``: SB3's bar (None: when tqdm and rich import and ``verbose``).
     """
-    import torch
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
@@ -151,7 +149,7 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
         progress_bar = features["progress_bar"] and verbose > 0
     if progress_bar and not features["progress_bar"]:
         raise ValueError("the progress bar needs tqdm and rich (pip install 'pih-gym[train]')")
-    torch.set_num_threads(config.torch_threads)
+    set_torch_threads(config.torch_threads)
 
     if resume:
         saved = TrainConfig.load(run_dir)
@@ -436,11 +434,7 @@ def load_trained(model_path: str | Path, env_id: str | None = None,
     With ``env_id`` (and ``env_kwargs``) the model's ``model.json`` must match that env's policy
     interface — env id, action mode and ranges, observation flags, agent rate — and ``algo`` its
     algorithm: a mismatch raises ``ValueError`` naming both sides, before any shape error."""
-    path = Path(model_path)
-    if path.is_dir():
-        path = path / "model.zip"
-    if not path.is_file():
-        raise FileNotFoundError(f"model file not found: {str(path)!r}")
+    path = model_file(model_path)
     meta = read_model_meta(path)
     if meta is None:
         raise ValueError(f"{str(path)!r} has no {MODEL_META_FILE} beside it (not saved by "
@@ -451,12 +445,4 @@ def load_trained(model_path: str | Path, env_id: str | None = None,
     if env_id is not None:
         interface_mismatch(meta.get("interface", {}), policy_interface(env_id, env_kwargs or {}),
                            f"model {str(path)!r}")
-    model = algo_class(meta["algo"]).load(str(path), device="cpu")
-    vecnormalize = None
-    stats = path.parent / VECNORMALIZE_FILE
-    if stats.is_file():
-        with stats.open("rb") as handle:
-            vecnormalize = pickle.load(handle)  # written by this run
-        vecnormalize.training = False
-        vecnormalize.norm_reward = False
-    return model, vecnormalize
+    return load_model(path, algo_class(meta["algo"])), load_vecnormalize(path)
