@@ -5,7 +5,7 @@
 * :mod:`~pih_gym.training.envs` — picklable env factories, ``SubprocVecEnv`` workers with one
   torch thread, ``Monitor`` with ``is_success``, the held-out hole offsets of the evaluation.
 * :mod:`~pih_gym.training.checkpoints` — atomic checkpoints (model, VecNormalize, replay
-  buffer) and the published final model.
+  buffer) and the published final model; the files are those of :mod:`pih_gym.artifacts`.
 * :mod:`~pih_gym.training.callbacks` — the checkpoint, evaluation and best-model callbacks.
 * :mod:`~pih_gym.training.run` — :func:`train`, :func:`resume`, :func:`load_trained`.
 
