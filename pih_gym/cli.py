@@ -82,18 +82,15 @@ def _evaluate(args: argparse.Namespace) -> int:
 def _resolved_configs(policies: Sequence[str], pegs: Sequence[int],
                       env_kwargs: dict[str, Any]) -> dict[str, Any]:
     """The full env config of every (policy, peg), as written beside the results."""
-    import gymnasium as gym
-
-    from pih_gym.envs.config import PegInHoleConfig
-    from pih_gym.evaluation import PEG_ENV_IDS, policy_label
+    from pih_gym.envs.registry import env_config, env_id_for_peg
+    from pih_gym.evaluation import policy_label
     from pih_gym.policies import policy_env_kwargs
 
     configs = {}
     for policy in policies:
         kwargs = {**policy_env_kwargs(policy), **env_kwargs}
         for peg in pegs:
-            spec = gym.spec(PEG_ENV_IDS[peg])
-            config = PegInHoleConfig.from_kwargs(**{**spec.kwargs, **kwargs})
+            config = env_config(env_id_for_peg(peg), kwargs)
             configs[f"{policy_label(policy)}@{peg}mm"] = dataclasses.asdict(config)
     return configs
 
@@ -197,7 +194,8 @@ def build_parser() -> argparse.ArgumentParser:
                            help="disturbance-observer cutoff g [Hz] (default: the config's)")
     induction.set_defaults(func=_reproduce_induction)
 
-    from pih_gym.evaluation import GRIDS, PEG_ENV_IDS
+    from pih_gym.envs.registry import PEG_ENV_IDS
+    from pih_gym.evaluation import GRIDS
     from pih_gym.policies import BASELINES
 
     evaluation = sub.add_parser(

@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-ENV_IDS = ("pih_gym/PegInHole-v0", "pih_gym/PegInHole30-v0")
+from pih_gym.envs.registry import ENV_IDS, env_config
 
 
 @dataclass
@@ -99,12 +99,11 @@ def _make_env(env_id: str, mode: str, max_episode_s: float, start_height_m: floa
     import gymnasium as gym
 
     import pih_gym  # noqa: F401  (registers the ids)
-    from pih_gym.envs.config import PegInHoleConfig
 
     kwargs = {"action_mode": mode, "max_episode_s": max_episode_s,
               "start_height_m": start_height_m, "approach_speed_m_s": approach_speed_m_s}
-    steps = PegInHoleConfig.from_kwargs(**kwargs).max_episode_steps  # validates them too
-    return gym.make(env_id, max_episode_steps=steps, **kwargs)
+    env_config(env_id, kwargs)  # refuses an unknown id or a bad value before anything runs
+    return gym.make(env_id, **kwargs)  # the episode lasts max_episode_s (envs.registry)
 
 
 def _random_action(rng: np.random.Generator, size: int, corner: bool) -> np.ndarray:

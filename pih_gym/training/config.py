@@ -33,8 +33,8 @@ from typing import Any
 
 import yaml
 
-from pih_gym import ENV_IDS
 from pih_gym.config import lists_to_tuples, parse_assignments
+from pih_gym.envs.registry import ENV_IDS, env_config
 
 ALGOS = ("ppo", "sac")
 ZOO_KEYS = ("policy", "n_timesteps", "n_envs", "normalize")
@@ -270,17 +270,6 @@ def normalize_kwargs(algo: str, hp: Mapping[str, Any]) -> dict[str, Any] | None:
 
 
 # ----------------------------------------------------------------------------- env interface
-def env_config(env_id: str, env_kwargs: Mapping[str, Any]):
-    """The resolved :class:`~pih_gym.envs.config.PegInHoleConfig` of an env id + keywords."""
-    import gymnasium as gym
-
-    from pih_gym.envs.config import PegInHoleConfig
-
-    if env_id not in ENV_IDS:  # importing pih_gym (above) registered them
-        raise ValueError(f"env must be one of {ENV_IDS}, got {env_id!r}")
-    return PegInHoleConfig.from_kwargs(**{**gym.spec(env_id).kwargs, **dict(env_kwargs)})
-
-
 def policy_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     """The env keywords that define a policy's interface — what ``env_kwargs.json`` beside a
     model holds (:func:`pih_gym.policies.policy_env_kwargs` reads it): the action mode and every
@@ -327,7 +316,7 @@ class TrainConfig:
     algo: str
     """``"ppo"`` or ``"sac"``."""
     env_id: str
-    """One of :data:`pih_gym.ENV_IDS`."""
+    """One of :data:`pih_gym.envs.registry.ENV_IDS`."""
     hyperparams: dict[str, Any]
     """The YAML section after CLI overrides (raw YAML values; see :func:`algo_kwargs`)."""
     total_timesteps: int

@@ -1,0 +1,99 @@
+"""The Gymnasium ids of the PegInHole envs, defined once: their variants, the peg → id map, the
+registration and the one "env id + keywords → :class:`~pih_gym.envs.config.PegInHoleConfig`".
+
+* ``pih_gym/PegInHole-v0`` — the paper's 20 mm peg, 40 µm clearance (the defaults);
+* ``pih_gym/PegInHole30-v0`` — the 30 mm peg; its clearance, 420 µm, follows from the diameter
+  (an override of ``peg_diameter_m`` without ``clearance_m`` takes the paper's clearance of that
+  peg, :data:`pih_gym.envs.config.PAPER_CLEARANCES_M`).
+
+The horizon of an episode is the config's ``max_episode_s``: the env truncates itself at
+``config.max_episode_steps``, and :func:`register_envs` registers an entry point that wraps it in
+a ``TimeLimit`` of that same step count, so ``gymnasium.make(id, max_episode_s=60)`` runs 60 s
+and ``env.spec.max_episode_steps`` is the config's. A ``max_episode_steps`` passed to
+``gymnasium.make`` adds Gymnasium's own ``TimeLimit`` on top: it can shorten an episode, never
+lengthen it past ``max_episode_s``.
+
+Importing this module is cheap (no MuJoCo): the env is imported when the first one is made.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+
+    from pih_gym.envs.config import PegInHoleConfig
+
+#: Keyword overrides of each registered id on top of :class:`PegInHoleConfig`'s defaults.
+ENV_VARIANTS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
+    "pih_gym/PegInHole-v0": MappingProxyType({}),
+    "pih_gym/PegInHole30-v0": MappingProxyType({"peg_diameter_m": 0.030, "clearance_m": 420e-6}),
+})
+#: The registered ids, in the order of :data:`ENV_VARIANTS`.
+ENV_IDS: tuple[str, ...] = tuple(ENV_VARIANTS)
+#: Peg diameter [mm] → the id of its env (the paper's two pegs).
+PEG_ENV_IDS: Mapping[int, str] = MappingProxyType({20: "pih_gym/PegInHole-v0",
+                                                   30: "pih_gym/PegInHole30-v0"})
+#: What Gymnasium loads to make one of :data:`ENV_IDS` (:data:`make_peg_in_hole`).
+ENTRY_POINT = "pih_gym.envs.registry:make_peg_in_hole"
+
+
+def _check_env_id(env_id: str) -> None:
+    if env_id not in ENV_VARIANTS:
+        raise ValueError(f"env must be one of {ENV_IDS}, got {env_id!r}")
+
+
+def env_config(env_id: str, env_kwargs: Mapping[str, Any] | None = None) -> PegInHoleConfig:
+    """The resolved config of ``gymnasium.make(env_id, **env_kwargs)``: the id's variant, then
+    ``env_kwargs`` on top (:meth:`PegInHoleConfig.from_kwargs`). ``ValueError`` for an unknown
+    id (listing the ids) or a bad override."""
+    from pih_gym.envs.config import PegInHoleConfig
+
+    _check_env_id(env_id)
+    return PegInHoleConfig.from_kwargs(**{**ENV_VARIANTS[env_id], **dict(env_kwargs or {})})
+
+
+def env_id_for_peg(peg_mm: int) -> str:
+    """The env id of a peg diameter [mm] (20 or 30); ``ValueError`` listing the known pegs."""
+    if isinstance(peg_mm, bool) or peg_mm not in PEG_ENV_IDS:
+        raise ValueError(f"peg must be one of {sorted(PEG_ENV_IDS)} (mm), got {peg_mm!r}")
+    return PEG_ENV_IDS[peg_mm]
+
+
+class TimeLimitedPegInHole:
+    """The registered entry point: ``PegInHoleEnv(**kwargs)`` wrapped in a ``TimeLimit`` of its
+    own config's ``max_episode_steps``, so that ``env.spec.max_episode_steps`` is the horizon
+    the env truncates at, whatever ``max_episode_s`` or ``control_steps_per_action`` it was made
+    with. (Registering a fixed ``max_episode_steps`` would cut a longer episode short.)"""
+
+    @property
+    def metadata(self) -> dict[str, Any]:
+        """The env's metadata (``gymnasium.make`` reads the render modes here)."""
+        from pih_gym.envs.peg_in_hole import PegInHoleEnv
+
+        return PegInHoleEnv.metadata
+
+    def __call__(self, **kwargs: Any) -> gym.Env:
+        from gymnasium.wrappers import TimeLimit
+
+        from pih_gym.envs.peg_in_hole import PegInHoleEnv
+
+        env = PegInHoleEnv(**kwargs)
+        return TimeLimit(env, env.config.max_episode_steps)
+
+
+#: The callable :data:`ENTRY_POINT` names.
+make_peg_in_hole = TimeLimitedPegInHole()
+
+
+def register_envs() -> None:
+    """Register :data:`ENV_IDS` with Gymnasium (idempotent). No fixed ``max_episode_steps``:
+    the entry point's ``TimeLimit`` follows each env's config (module docstring)."""
+    import gymnasium as gym
+
+    for env_id, kwargs in ENV_VARIANTS.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=ENTRY_POINT, kwargs=dict(kwargs))
