@@ -11,10 +11,19 @@ Units are SI and appear in field names (``_m``, ``_s``, ``_rad``, ``_nm``).
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
+
+from pih_gym.validation import (
+    finite_vector,
+    integer_at_least,
+    non_negative,
+    non_negative_vector,
+    one_of,
+    positive,
+    positive_vector,
+)
 
 Vector6 = tuple[float, float, float, float, float, float]
 
@@ -24,36 +33,6 @@ PAPER_TORQUE_LIMITS_NM: Vector6 = (68.5, 73.0, 27.5, 12.9, 11.0, 7.4)
 PAPER_VELOCITY_LIMITS_RAD_S: Vector6 = (1.70, 1.59, 2.12, 2.26, 2.65, 4.56)
 #: Paper Table I: link length from the previous joint [m].
 PAPER_LINK_LENGTHS_M: Vector6 = (0.200, 0.130, 0.345, 0.100, 0.240, 0.080)
-
-
-def _finite(name: str, value: float) -> None:
-    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-
-
-def _positive(name: str, value: float) -> None:
-    _finite(name, value)
-    if value <= 0.0:
-        raise ValueError(f"{name} must be > 0, got {value!r}")
-
-
-def _non_negative(name: str, value: float) -> None:
-    _finite(name, value)
-    if value < 0.0:
-        raise ValueError(f"{name} must be >= 0, got {value!r}")
-
-
-def _vector(name: str, value: tuple[float, ...], size: int) -> None:
-    if len(value) != size:
-        raise ValueError(f"{name} must have {size} entries, got {len(value)}: {value!r}")
-    for i, v in enumerate(value):
-        _finite(f"{name}[{i}]", v)
-
-
-def _positive_vector(name: str, value: tuple[float, ...], size: int = 6) -> None:
-    _vector(name, value, size)
-    for i, v in enumerate(value):
-        _positive(f"{name}[{i}]", v)
 
 
 @dataclass(frozen=True)
@@ -101,28 +80,26 @@ class SceneConfig:
     """Half-size of the square plate [m]."""
 
     def __post_init__(self) -> None:
-        _positive("peg_diameter_m", self.peg_diameter_m)
-        _non_negative("clearance_m", self.clearance_m)
-        _positive("peg_length_m", self.peg_length_m)
-        _positive("hole_depth_m", self.hole_depth_m)
-        _non_negative("chamfer_m", self.chamfer_m)
-        _vector("nominal_hole_position_m", self.nominal_hole_position_m, 3)
-        _vector("hole_offset_m", self.hole_offset_m, 2)
-        _vector("hole_tilt_rad", self.hole_tilt_rad, 2)
-        _non_negative("friction", self.friction)
-        _positive("timestep_s", self.timestep_s)
-        _positive("pad_radius_m", self.pad_radius_m)
-        _positive("plate_half_size_m", self.plate_half_size_m)
-        _positive("ccd_tolerance", self.ccd_tolerance)
+        positive("peg_diameter_m", self.peg_diameter_m)
+        non_negative("clearance_m", self.clearance_m)
+        positive("peg_length_m", self.peg_length_m)
+        positive("hole_depth_m", self.hole_depth_m)
+        non_negative("chamfer_m", self.chamfer_m)
+        finite_vector("nominal_hole_position_m", self.nominal_hole_position_m, 3)
+        finite_vector("hole_offset_m", self.hole_offset_m, 2)
+        finite_vector("hole_tilt_rad", self.hole_tilt_rad, 2)
+        non_negative("friction", self.friction)
+        positive("timestep_s", self.timestep_s)
+        positive("pad_radius_m", self.pad_radius_m)
+        positive("plate_half_size_m", self.plate_half_size_m)
+        positive("ccd_tolerance", self.ccd_tolerance)
         if self.ccd_tolerance > 1e-8:
             raise ValueError(
                 "ccd_tolerance must be <= 1e-8 (contact normals flip above), "
                 f"got {self.ccd_tolerance}"
             )
-        if not isinstance(self.pad_count, int) or self.pad_count < 3:
-            raise ValueError(f"pad_count must be an integer >= 3, got {self.pad_count!r}")
-        if not isinstance(self.hole_segments, int) or self.hole_segments < 8:
-            raise ValueError(f"hole_segments must be an integer >= 8, got {self.hole_segments!r}")
+        integer_at_least("pad_count", self.pad_count, 3)
+        integer_at_least("hole_segments", self.hole_segments, 8)
         if 2.0 * self.pad_radius_m >= self.peg_radius_m:
             raise ValueError(
                 f"pad_radius_m={self.pad_radius_m} is too large for peg radius {self.peg_radius_m}"
@@ -170,10 +147,10 @@ class SensorConfig:
     """Constant bias on the torque channels, sensor frame [N·m]."""
 
     def __post_init__(self) -> None:
-        _non_negative("force_noise_std_n", self.force_noise_std_n)
-        _non_negative("torque_noise_std_nm", self.torque_noise_std_nm)
-        _vector("force_bias_n", self.force_bias_n, 3)
-        _vector("torque_bias_nm", self.torque_bias_nm, 3)
+        non_negative("force_noise_std_n", self.force_noise_std_n)
+        non_negative("torque_noise_std_nm", self.torque_noise_std_nm)
+        finite_vector("force_bias_n", self.force_bias_n, 3)
+        finite_vector("torque_bias_nm", self.torque_bias_nm, 3)
 
 
 @dataclass(frozen=True)
@@ -189,10 +166,8 @@ class AdmittanceConfig:
     """Diagonal of D: N·s/m for x, y, z; N·m·s/rad for rx, ry, rz (paper Table III)."""
 
     def __post_init__(self) -> None:
-        _positive_vector("mass", self.mass)
-        _vector("damping", self.damping, 6)
-        for i, v in enumerate(self.damping):
-            _non_negative(f"damping[{i}]", v)
+        positive_vector("mass", self.mass)
+        non_negative_vector("damping", self.damping)
 
 
 JointControlMode = Literal["dob", "computed_torque"]
@@ -235,14 +210,13 @@ class JointControlConfig:
     """Limit on the commanded joint velocity [rad/s] (paper Table I)."""
 
     def __post_init__(self) -> None:
-        _positive_vector("kp", self.kp)
-        _positive_vector("kd", self.kd)
-        _positive_vector("nominal_inertia", self.nominal_inertia)
-        _positive("filter_cutoff_hz", self.filter_cutoff_hz)
-        if self.mode not in ("dob", "computed_torque"):
-            raise ValueError(f"mode must be 'dob' or 'computed_torque', got {self.mode!r}")
-        _positive_vector("torque_limits_nm", self.torque_limits_nm)
-        _positive_vector("velocity_limits_rad_s", self.velocity_limits_rad_s)
+        positive_vector("kp", self.kp)
+        positive_vector("kd", self.kd)
+        positive_vector("nominal_inertia", self.nominal_inertia)
+        positive("filter_cutoff_hz", self.filter_cutoff_hz)
+        one_of("mode", self.mode, ("dob", "computed_torque"))
+        positive_vector("torque_limits_nm", self.torque_limits_nm)
+        positive_vector("velocity_limits_rad_s", self.velocity_limits_rad_s)
 
 
 @dataclass(frozen=True)
@@ -259,17 +233,15 @@ class ControllerConfig:
     """Newton steps of inverse kinematics per tick, warm-started from the last command."""
 
     def __post_init__(self) -> None:
-        _positive("sampling_time_s", self.sampling_time_s)
-        if not isinstance(self.tare_ticks, int) or self.tare_ticks < 1:
-            raise ValueError(f"tare_ticks must be an integer >= 1, got {self.tare_ticks!r}")
-        if not isinstance(self.ik_iterations, int) or self.ik_iterations < 1:
-            raise ValueError(f"ik_iterations must be an integer >= 1, got {self.ik_iterations!r}")
+        positive("sampling_time_s", self.sampling_time_s)
+        integer_at_least("tare_ticks", self.tare_ticks, 1)
+        integer_at_least("ik_iterations", self.ik_iterations, 1)
 
 
 def substeps_per_tick(timestep_s: float, sampling_time_s: float) -> int:
     """Number of physics steps per control tick; refuses a timestep that does not divide Ts."""
-    _positive("timestep_s", timestep_s)
-    _positive("sampling_time_s", sampling_time_s)
+    positive("timestep_s", timestep_s)
+    positive("sampling_time_s", sampling_time_s)
     ratio = sampling_time_s / timestep_s
     n = round(ratio)
     if n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):

@@ -25,6 +25,8 @@ import math
 
 import numpy as np
 
+from pih_gym.validation import finite_array, positive_array, real_scalar, square_matrix
+
 __all__ = [
     "AXES", "PAPER_COMMAND_DEPTH_M", "PAPER_DIAGONAL", "PAPER_INDUCTION_DESIGNS_MM", "RX", "RY",
     "RZ", "NotPositiveDefiniteError", "X", "Y", "Z", "admittance_poles",
@@ -54,45 +56,6 @@ _SYM_RTOL = 1e-9
 
 class NotPositiveDefiniteError(ValueError):
     """A symmetric stiffness matrix is not positive definite."""
-
-
-# ----------------------------------------------------------------------------- validation
-def _array(value: object, name: str, shape: tuple[int, ...] | None = None) -> np.ndarray:
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric, got {value!r}") from exc
-    if shape is not None and arr.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()!r}")
-    return arr
-
-
-def _square(value: object, name: str = "K", n: int | None = None) -> np.ndarray:
-    arr = _array(value, name)
-    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
-        raise ValueError(f"{name} must be a square matrix, got shape {arr.shape}")
-    if n is not None and arr.shape != (n, n):
-        raise ValueError(f"{name} must have shape ({n}, {n}), got shape {arr.shape}")
-    return arr
-
-
-def _scalar(value: object, name: str, *, positive: bool = False, nonneg: bool = False) -> float:
-    arr = _array(value, name, shape=())
-    val = float(arr)
-    if positive and not val > 0.0:
-        raise ValueError(f"{name} must be > 0, got {val!r}")
-    if nonneg and not val >= 0.0:
-        raise ValueError(f"{name} must be >= 0, got {val!r}")
-    return val
-
-
-def _positive_vector(value: object, name: str, n: int = 6) -> np.ndarray:
-    arr = _array(value, name, shape=(n,))
-    if not np.all(arr > 0.0):
-        raise ValueError(f"{name} must be > 0 element-wise, got {arr.tolist()!r}")
-    return arr
 
 
 # ----------------------------------------------------------------------------- structure
@@ -127,9 +90,9 @@ def triangular_stiffness(
     eq. (condition6), ``k_ii > 0`` for all i, holds: the eigenvalues of a triangular K are its
     diagonal, whatever the off-diagonal values.
     """
-    off = _array(off_diagonal, "off_diagonal", shape=(15,))
-    diag = _array(diagonal, "diagonal", shape=(6,))
-    floor = _scalar(diagonal_floor, "diagonal_floor", positive=True)
+    off = finite_array("off_diagonal", off_diagonal, shape=(15,))
+    diag = finite_array("diagonal", diagonal, shape=(6,))
+    floor = real_scalar("diagonal_floor", diagonal_floor, positive=True)
     K = np.diag(np.maximum(diag, floor))
     K[off_diagonal_indices(upper)] = off
     return K
@@ -137,15 +100,15 @@ def triangular_stiffness(
 
 def is_triangular(K: object, atol: float = 0.0) -> bool:
     """True if every strict-lower or every strict-upper entry has ``|k_ij| <= atol``."""
-    A = _square(K)
-    tol = _scalar(atol, "atol", nonneg=True)
+    A = square_matrix("K", K)
+    tol = real_scalar("atol", atol, nonneg=True)
     return bool(np.all(np.abs(np.tril(A, -1)) <= tol) or np.all(np.abs(np.triu(A, 1)) <= tol))
 
 
 def stiffness_eigenvalues(K: object) -> np.ndarray:
     """Eigenvalues of K: for an exactly triangular K its diagonal (real float64,
     eq. (condition6)); otherwise ``np.linalg.eigvals`` (may be complex)."""
-    A = _square(K)
+    A = square_matrix("K", K)
     if is_triangular(A):
         return np.diag(A).copy()
     return np.linalg.eigvals(A)
@@ -171,9 +134,9 @@ def is_positive_definite(K: object, atol: float = 1e-12) -> bool:
     smallest eigenvalue exceeds ``t``; a matrix exactly on the boundary (eigenvalue 0) is not PD.
     Raises ValueError if K is not symmetric within 1e-9 relative.
     """
-    A = _symmetric_part(_square(K))
+    A = _symmetric_part(square_matrix("K", K))
     rounding = 8 * A.shape[0] * np.finfo(float).eps * float(np.max(np.abs(A)))
-    tol = _scalar(atol, "atol", nonneg=True) + rounding
+    tol = real_scalar("atol", atol, nonneg=True) + rounding
     try:
         np.linalg.cholesky(A - tol * np.eye(A.shape[0]))
     except np.linalg.LinAlgError:
@@ -185,7 +148,7 @@ def require_positive_definite(K: object) -> None:
     """Raise :class:`NotPositiveDefiniteError` (naming the smallest eigenvalue) unless the
     symmetric K is positive definite (see :func:`is_positive_definite`)."""
     if not is_positive_definite(K):
-        lam = float(np.linalg.eigvalsh(_symmetric_part(_square(K)))[0])
+        lam = float(np.linalg.eigvalsh(_symmetric_part(square_matrix("K", K)))[0])
         raise NotPositiveDefiniteError(f"K is not positive definite: smallest eigenvalue {lam:.6g}")
 
 
@@ -196,7 +159,7 @@ def compliance(K: object) -> np.ndarray:
     a triangular K the result is triangular of the same kind, with exact zeros in the other
     triangle (a lower K is inverted through its transpose, so no row pivoting happens).
     """
-    A = _square(K)
+    A = square_matrix("K", K)
     cond = float(np.linalg.cond(A))
     if not cond <= _MAX_COND:
         raise ValueError(f"K is singular or ill-conditioned: cond(K) = {cond:.3g} > 1e12")
@@ -214,20 +177,20 @@ def symmetric_stiffness_2d(k_yy: float, k_zz: float, k_n: float) -> np.ndarray:
 
     Eq. (stiffness_matrix_yz_sym).
     """
-    return np.array([[_scalar(k_yy, "k_yy"), _scalar(k_n, "k_n")],
-                     [float(k_n), _scalar(k_zz, "k_zz")]])
+    return np.array([[real_scalar("k_yy", k_yy), real_scalar("k_n", k_n)],
+                     [float(k_n), real_scalar("k_zz", k_zz)]])
 
 
 def symmetric_2d_is_positive_definite(k_yy: float, k_zz: float, k_n: float) -> bool:
     """Eq. (lambda6): ``k_yy k_zz > k_n^2`` and ``k_yy > 0`` (boundary excluded)."""
-    a, b, n = _scalar(k_yy, "k_yy"), _scalar(k_zz, "k_zz"), _scalar(k_n, "k_n")
+    a, b, n = real_scalar("k_yy", k_yy), real_scalar("k_zz", k_zz), real_scalar("k_n", k_n)
     return bool(a > 0.0 and a * b > n * n)
 
 
 def embed_yz_block(block_2x2: object, diagonal: object = PAPER_DIAGONAL) -> np.ndarray:
     """6x6 matrix ``diag(diagonal)`` with rows/cols (Y, Z) replaced by ``block_2x2``."""
-    block = _square(block_2x2, "block_2x2", n=2)
-    K = np.diag(_positive_vector(diagonal, "diagonal"))
+    block = square_matrix("block_2x2", block_2x2, n=2)
+    K = np.diag(positive_array("diagonal", diagonal))
     K[Y:Z + 1, Y:Z + 1] = block
     return K
 
@@ -242,17 +205,17 @@ def asymmetric_induction_yz(
     y is free (``f_y = 0 = k_yy dy + k_yz dz``), so ``dy = -k_yz dz / k_yy = induction`` (m) and
     ``f_z = k_zz dz`` (N). Eigenvalues are ``k_yy, k_zz`` whatever k_yz (eq. (condition)).
     """
-    ind = _scalar(induction_m, "induction_m")
-    dz = _scalar(command_depth_m, "command_depth_m", positive=True)
-    kyy = _scalar(k_yy, "k_yy", positive=True)
-    kzz = _scalar(k_zz, "k_zz", positive=True)
+    ind = real_scalar("induction_m", induction_m)
+    dz = real_scalar("command_depth_m", command_depth_m, positive=True)
+    kyy = real_scalar("k_yy", k_yy, positive=True)
+    kzz = real_scalar("k_zz", k_zz, positive=True)
     return np.array([[kyy, -ind * kyy / dz], [0.0, kzz]])
 
 
 def paper_asymmetric_yz(design_mm: float) -> np.ndarray:
     """The paper's ``K_n<design>``: ``[[500, -500 design/20], [0, 750]]`` (N/m); 20/30/60/120 mm
     give -500/-750/-1500/-3000, i.e. ``asymmetric_induction_yz(design_mm / 1000, 0.02)``."""
-    d = _scalar(design_mm, "design_mm")
+    d = real_scalar("design_mm", design_mm)
     return np.array([[500.0, -500.0 * d / 20.0], [0.0, 750.0]])
 
 
@@ -268,10 +231,10 @@ def symmetric_induction_yz(
     result is PD by construction: ``k_yy k_zz - k_n^2 = k_yy contact_force / command_depth > 0``
     (eq. (lambda6)); the price is a normal stiffness k_zz growing with induction^2.
     """
-    ind = _scalar(induction_m, "induction_m")
-    dz = _scalar(command_depth_m, "command_depth_m", positive=True)
-    kyy = _scalar(k_yy, "k_yy", positive=True)
-    fc = _scalar(contact_force_n, "contact_force_n", positive=True)
+    ind = real_scalar("induction_m", induction_m)
+    dz = real_scalar("command_depth_m", command_depth_m, positive=True)
+    kyy = real_scalar("k_yy", k_yy, positive=True)
+    fc = real_scalar("contact_force_n", contact_force_n, positive=True)
     k_n = -ind * kyy / dz
     return symmetric_stiffness_2d(kyy, fc / dz + k_n * k_n / kyy, k_n)
 
@@ -279,9 +242,9 @@ def symmetric_induction_yz(
 def max_symmetric_induction_m(k_yy: float, k_zz: float, command_depth_m: float) -> float:
     """Supremum of ``|dy| = |k_n| dz / k_yy`` over PD symmetric matrices with FIXED diagonal:
     eq. (lambda6) ``k_n^2 < k_yy k_zz`` gives ``command_depth sqrt(k_zz / k_yy)`` (m)."""
-    kyy = _scalar(k_yy, "k_yy", positive=True)
-    kzz = _scalar(k_zz, "k_zz", positive=True)
-    dz = _scalar(command_depth_m, "command_depth_m", positive=True)
+    kyy = real_scalar("k_yy", k_yy, positive=True)
+    kzz = real_scalar("k_zz", k_zz, positive=True)
+    dz = real_scalar("command_depth_m", command_depth_m, positive=True)
     return dz * math.sqrt(kzz / kyy)
 
 
@@ -298,9 +261,9 @@ def static_induction_yz(K2: object, command_depth_m: float, mu: float = 0.0) -> 
     contact is lost (``fz <= 0``) or no friction-limited equilibrium exists
     (``k_yy + s mu k_zy <= 0``).
     """
-    A = _square(K2, "K2", n=2)
-    dz = _scalar(command_depth_m, "command_depth_m", positive=True)
-    m = _scalar(mu, "mu", nonneg=True)
+    A = square_matrix("K2", K2, n=2)
+    dz = real_scalar("command_depth_m", command_depth_m, positive=True)
+    m = real_scalar("mu", mu, nonneg=True)
     (kyy, kyz), (kzy, kzz) = A
     if not (kyy > 0.0 and kzz > 0.0):
         raise ValueError(f"K2 needs positive diagonal, got {A.tolist()!r}")
@@ -345,9 +308,9 @@ def centre_of_pressure_distance(
     sin 2 alpha))`` from its circle centre. The face centroid lies on the side AWAY from the hole.
     ``d >= r + R``: no overlap, l = 0. ``d <= R - r``: the peg falls into the hole (ValueError).
     """
-    d = _scalar(offset_m, "offset_m", nonneg=True)
-    r = _scalar(peg_radius_m, "peg_radius_m", positive=True)
-    R = _scalar(hole_radius_m, "hole_radius_m", positive=True)
+    d = real_scalar("offset_m", offset_m, nonneg=True)
+    r = real_scalar("peg_radius_m", peg_radius_m, positive=True)
+    R = real_scalar("hole_radius_m", hole_radius_m, positive=True)
     if R < r:
         raise ValueError(f"hole_radius_m must be >= peg_radius_m, got {R!r} < {r!r}")
     if d >= r + R:
@@ -375,10 +338,10 @@ def analytic_cross_compliance(
     at ``(0, -l)``) and ``f_z = command_depth / k_inv_zz``; mu = 0 gives the formula. (The
     paper's intermediate line drops the factor l; the final formula is the consistent one.)
     """
-    delta = _scalar(delta_set_m, "delta_set_m", positive=True)
-    l_set = _scalar(l_set_m, "l_set_m", positive=True)
-    kzz = _scalar(k_zz, "k_zz", positive=True)
-    dz = _scalar(command_depth_m, "command_depth_m", positive=True)
+    delta = real_scalar("delta_set_m", delta_set_m, positive=True)
+    l_set = real_scalar("l_set_m", l_set_m, positive=True)
+    kzz = real_scalar("k_zz", k_zz, positive=True)
+    dz = real_scalar("command_depth_m", command_depth_m, positive=True)
     return -delta * (1.0 / kzz) / (l_set * dz)
 
 
@@ -393,7 +356,7 @@ def analytic_design(
     A flat face resting at offset ``delta_set`` (``l = l_set``) under ``f_z = k_zz command_depth``
     then moves the tip by exactly ``delta_set`` toward the hole, from any direction.
     """
-    diag = _positive_vector(diagonal, "diagonal")
+    diag = positive_array("diagonal", diagonal)
     c = analytic_cross_compliance(delta_set_m, l_set_m, diag[Z], command_depth_m)
     C = np.diag(1.0 / diag)
     C[Y, RX] = c
@@ -431,9 +394,9 @@ def hunting_width_m(K: object, max_force_error_n: float, contact_radius_m: float
     max over ``a in {x, y}``. For the analytic design, row y is eq. (eqnation2_+y) with the
     maximum errors substituted: ``e / k_yy + |k_inv_{y r_x}| e rho``. Works for any 6x6 K.
     """
-    C = compliance(_square(K, n=6))
-    e = _scalar(max_force_error_n, "max_force_error_n", nonneg=True)
-    rho = _scalar(contact_radius_m, "contact_radius_m", nonneg=True)
+    C = compliance(square_matrix("K", K, n=6))
+    e = real_scalar("max_force_error_n", max_force_error_n, nonneg=True)
+    rho = real_scalar("contact_radius_m", contact_radius_m, nonneg=True)
     bound = np.array([e, e, e, e * rho, e * rho, e * rho])
     return float(np.max(np.abs(C[[X, Y], :]) @ bound))
 
@@ -447,10 +410,10 @@ def block_triangular_modes(mass_diag: object, damping_diag: object, K: object) -
     off-diagonal value iff ``k_ii > 0`` and ``d_i > 0`` (eq. (condition6)). Raises ValueError
     if K is not triangular (use :func:`admittance_poles`). Column 0 holds the slower root.
     """
-    A = _square(K)
+    A = square_matrix("K", K)
     n = A.shape[0]
-    m = _positive_vector(mass_diag, "mass_diag", n)
-    d = _array(damping_diag, "damping_diag", shape=(n,))
+    m = positive_array("mass_diag", mass_diag, n)
+    d = finite_array("damping_diag", damping_diag, shape=(n,))
     if not is_triangular(A):
         raise ValueError("K must be triangular for block_triangular_modes; use admittance_poles")
     roots = np.empty((n, 2), dtype=complex)
@@ -470,9 +433,9 @@ def admittance_poles(mass_diag: object, damping_diag: object, K: object) -> np.n
     """The 2n eigenvalues (1/s, complex) of ``[[0, I], [-M^-1 K, -M^-1 D]]`` for any K
     (``M = diag(mass_diag)`` in kg / kg·m^2, ``D = diag(damping_diag)``),
     eq. (admmitance_formula)."""
-    A = _square(K)
+    A = square_matrix("K", K)
     n = A.shape[0]
-    m = _positive_vector(mass_diag, "mass_diag", n)
-    d = _array(damping_diag, "damping_diag", shape=(n,))
+    m = positive_array("mass_diag", mass_diag, n)
+    d = finite_array("damping_diag", damping_diag, shape=(n,))
     state = np.block([[np.zeros((n, n)), np.eye(n)], [-A / m[:, None], -np.diag(d / m)]])
     return np.linalg.eigvals(state)

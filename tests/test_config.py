@@ -117,7 +117,9 @@ ENV_BAD = [
     ("clearance_range_m", (-1e-6, 1e-5), "clearance_range_m"),
     ("hole_tilt_std_rad", math.nan, "hole_tilt_std_rad"),
     ("bias_std_n", -1.0, "bias_std_n"),
-    ("force_noise_std_n", -0.1, "force_noise_std_n"),
+    ("sensor.force_noise_std_n", -0.1, "force_noise_std_n"),
+    ("randomization.force_noise_std_n", -0.1, "force_noise_std_n"),
+    ("controller.joint.filter_cutoff_hz", 0.0, "filter_cutoff_hz"),      # two levels down
     ("coupling_range", 0.0, "coupling_range"),
     ("translational_range", math.nan, "translational_range"),
     ("symmetric_margin", 1.0, "symmetric_margin"),

@@ -517,8 +517,8 @@ def test_analytic_cross_terms_move_the_peg_toward_the_hole(location):
     (4.1 mm at 7.07 mm) at μ = 0, at least 3 mm (2.1 mm) at μ = 0.1; the measured shifts are
     smaller (README / report), the direction holds.
     """
-    env = gym.make(ENV_ID, max_episode_s=8.0, max_episode_steps=160, force_noise_std_n=0.0,
-                   torque_noise_std_nm=0.0)
+    env = gym.make(ENV_ID, max_episode_s=8.0, max_episode_steps=160,
+                   **{"sensor.force_noise_std_n": 0.0}, torque_noise_std_nm=0.0)
     cfg = env.unwrapped.config
     design = st.analytic_design_for_peg(0.005, cfg.scene.peg_radius_m, cfg.scene.hole_radius_m,
                                         cfg.command_depth_m)

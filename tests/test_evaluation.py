@@ -224,7 +224,7 @@ def test_two_episode_evaluation_writes_every_output(tmp_path):
 
 def test_parallel_workers_give_the_same_rows_as_serial():
     # Sensor noise makes the seeds matter; two trials of one location, in both orders.
-    kwargs = {**SHORT, "force_noise_std_n": 0.5, "torque_noise_std_nm": 0.01}
+    kwargs = {**SHORT, "sensor.force_noise_std_n": 0.5, "torque_noise_std_nm": 0.01}
     common = {"pegs": (20,), "locations": [(5.0, 0.0)], "trials": 2, "env_kwargs": kwargs,
               "progress": False, "record_location": None}
     serial = evaluate(["analytic"], workers=1, **common)

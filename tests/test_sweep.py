@@ -310,7 +310,7 @@ def test_local_sweep_runs_reports_and_resumes_only_the_unfinished(tmp_path, caps
 
 def test_ray_evaluation_gives_the_serial_rows():
     pytest.importorskip("ray")
-    kwargs = {"max_episode_s": 0.5, "force_noise_std_n": 0.5, "torque_noise_std_nm": 0.01}
+    kwargs = {"max_episode_s": 0.5, "sensor.force_noise_std_n": 0.5, "torque_noise_std_nm": 0.01}
     common = {"pegs": (20,), "locations": [(5.0, 0.0), (0.0, -5.0)], "trials": 2,
               "env_kwargs": kwargs, "progress": False, "record_location": None}
     serial = evaluate(["analytic"], **common)

@@ -29,18 +29,13 @@ from typing import Literal
 import numpy as np
 
 from pih_gym import stiffness as st
+from pih_gym.validation import one_of, ordered_pair, positive, positive_vector
 
 ActionMode = Literal["offdiag", "paper", "offdiag+diag", "symmetric"]
 ACTION_MODES: tuple[str, ...] = ("offdiag", "paper", "offdiag+diag", "symmetric")
 #: The symmetric couplings: (row, column) of the upper entry; the lower one mirrors it.
 SYMMETRIC_PAIRS = ((st.X, st.RY), (st.Y, st.RX))
 _ROWS, _COLS = st.off_diagonal_indices(upper=True)
-
-
-def _is_number(value: object) -> bool:
-    """A finite real number (bools and strings are not)."""
-    return (isinstance(value, (int, float, np.integer, np.floating))
-            and not isinstance(value, (bool, np.bool_)) and bool(np.isfinite(value)))
 
 
 def _block_of(row: int, col: int) -> str:
@@ -75,24 +70,16 @@ class ActionScaling:
     """In ``symmetric`` mode |k_n| ≤ margin · sqrt(k_ii k_jj) < the PD limit."""
 
     def __post_init__(self) -> None:
-        if self.mode not in ACTION_MODES:
-            raise ValueError(f"action mode must be one of {ACTION_MODES}, got {self.mode!r}")
-        diagonal = np.asarray(self.diagonal, dtype=float)
-        if diagonal.shape != (6,) or not np.all(np.isfinite(diagonal)) or np.any(diagonal <= 0):
-            raise ValueError(f"diagonal must be 6 positive finite values, got {self.diagonal!r}")
+        one_of("action mode", self.mode, ACTION_MODES)
+        positive_vector("diagonal", self.diagonal, 6)
         for name in ("translational_range", "coupling_range", "rotational_range"):
-            if not (_is_number(getattr(self, name)) and getattr(self, name) > 0):
-                raise ValueError(f"{name} must be a positive finite number, "
-                                 f"got {getattr(self, name)!r}")
-        if not (_is_number(self.symmetric_margin) and 0.0 < self.symmetric_margin < 1.0):
+            positive(name, getattr(self, name))
+        positive("symmetric_margin", self.symmetric_margin)
+        if not self.symmetric_margin < 1.0:
             raise ValueError(f"symmetric_margin must be in (0, 1), got {self.symmetric_margin!r}")
         for name in ("translational_diagonal", "rotational_diagonal"):
-            bounds = getattr(self, name)
-            if (not isinstance(bounds, (tuple, list)) or len(bounds) != 2
-                    or not all(_is_number(v) for v in bounds)
-                    or not 0 < bounds[0] < bounds[1]):
-                raise ValueError(f"{name} must be (k_min, k_max) with 0 < k_min < k_max, "
-                                 f"got {bounds!r}")
+            # (k_min, k_max), 0 < k_min < k_max
+            ordered_pair(name, getattr(self, name), ends=positive, strict=True)
 
     @property
     def size(self) -> int:

@@ -4,20 +4,21 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any
 
 from pih_gym.config import ControllerConfig, SceneConfig, SensorConfig, substeps_per_tick
 from pih_gym.envs.actions import ActionScaling
-
-
-def _check(name: str, value: float, *, positive: bool = False, nonneg: bool = False) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    if positive and value <= 0:
-        raise ValueError(f"{name} must be > 0, got {value!r}")
-    if nonneg and value < 0:
-        raise ValueError(f"{name} must be >= 0, got {value!r}")
+from pih_gym.overrides import ConfigTree, Overrides, apply_overrides, resolve_overrides
+from pih_gym.validation import (
+    integer_at_least,
+    non_negative,
+    ordered_pair,
+    positive,
+    true_or_false,
+)
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,7 @@ class RewardConfig:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            _check(f.name, getattr(self, f.name), nonneg=True)
+            non_negative(f.name, getattr(self, f.name))
 
 
 @dataclass(frozen=True)
@@ -67,24 +68,15 @@ class RandomizationConfig:
     """Per-episode sensor force bias, normal with this std [N] (torque bias × 0.02 m)."""
 
     def __post_init__(self) -> None:
-        _check("hole_offset_half_range_m", self.hole_offset_half_range_m, nonneg=True)
-        _check("hole_tilt_std_rad", self.hole_tilt_std_rad, nonneg=True)
-        _check("bias_std_n", self.bias_std_n, nonneg=True)
+        non_negative("hole_offset_half_range_m", self.hole_offset_half_range_m)
+        non_negative("hole_tilt_std_rad", self.hole_tilt_std_rad)
+        non_negative("bias_std_n", self.bias_std_n)
         if self.force_noise_std_n is not None:
-            _check("force_noise_std_n", self.force_noise_std_n, nonneg=True)
+            non_negative("force_noise_std_n", self.force_noise_std_n)
         if self.clearance_range_m is not None:
-            low, high = self.clearance_range_m
-            _check("clearance_range_m[0]", low, nonneg=True)
-            _check("clearance_range_m[1]", high, nonneg=True)
-            if low > high:
-                raise ValueError(f"clearance_range_m must be (low, high), got "
-                                 f"{self.clearance_range_m}")
+            ordered_pair("clearance_range_m", self.clearance_range_m)
         if self.friction_range is not None:
-            low, high = self.friction_range
-            _check("friction_range[0]", low, nonneg=True)
-            _check("friction_range[1]", high, nonneg=True)
-            if low > high:
-                raise ValueError(f"friction_range must be (low, high), got {self.friction_range}")
+            ordered_pair("friction_range", self.friction_range)
 
 
 @dataclass(frozen=True)
@@ -131,20 +123,17 @@ class PegInHoleConfig:
     """Append the current K (21 upper-triangular entries, scaled) to the observation."""
 
     def __post_init__(self) -> None:
-        if not isinstance(self.control_steps_per_action, int) or self.control_steps_per_action < 1:
-            raise ValueError(f"control_steps_per_action must be an integer >= 1, got "
-                             f"{self.control_steps_per_action!r}")
+        integer_at_least("control_steps_per_action", self.control_steps_per_action, 1)
         substeps_per_tick(self.scene.timestep_s, self.controller.sampling_time_s)
         for name in ("max_episode_s", "command_depth_m", "start_height_m", "approach_speed_m_s",
                      "success_depth_m", "max_force_n", "lost_distance_m"):
-            _check(name, getattr(self, name), positive=True)
-        _check("hunting_force_error_n", self.hunting_force_error_n, nonneg=True)
+            positive(name, getattr(self, name))
+        non_negative("hunting_force_error_n", self.hunting_force_error_n)
         if self.success_depth_m >= self.scene.hole_depth_m:
             raise ValueError(f"success_depth_m={self.success_depth_m} must be smaller than "
                              f"hole_depth_m={self.scene.hole_depth_m}")
         for name in ("observe_velocity", "observe_stiffness"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
+            true_or_false(name, getattr(self, name))
         if self.max_episode_steps < 1:
             raise ValueError(f"max_episode_s={self.max_episode_s} is shorter than one agent step")
 
@@ -159,43 +148,74 @@ class PegInHoleConfig:
 
     @classmethod
     def from_kwargs(cls, **kwargs: Any) -> PegInHoleConfig:
-        """Build a config from flat keyword overrides, e.g. ``peg_diameter_m=0.03``,
-        ``friction=0.2``, ``action_mode="paper"``, ``control_steps_per_action=25``.
+        """The default config with keyword overrides (:meth:`with_overrides`), e.g.
+        ``peg_diameter_m=0.03``, ``friction=0.2``, ``action_mode="paper"``,
+        ``control_steps_per_action=25``, ``**{"sensor.force_noise_std_n": 0.3}``."""
+        return cls().with_overrides(**kwargs)
 
-        Top-level fields are matched first, then fields of the nested configs (``scene``,
-        ``controller``, ``sensor``, ``action`` — ``action_mode`` for its ``mode`` —,
-        ``reward`` — as ``reward_<field>`` —, ``randomization``). An unknown name raises
-        ``ValueError`` listing it."""
-        base = cls()
-        top = {f.name for f in dataclasses.fields(cls)}
-        nested: dict[str, dict[str, Any]] = {n: {} for n in ("scene", "controller", "sensor",
-                                                               "action", "reward",
-                                                               "randomization")}
-        direct: dict[str, Any] = {}
-        unknown = []
-        for key, value in kwargs.items():
-            if key in top:
-                direct[key] = value
-            elif key == "action_mode":
-                nested["action"]["mode"] = value
-            elif key.startswith("reward_") and key[7:] in _names(RewardConfig):
-                nested["reward"][key[7:]] = value
-            else:
-                owner = next((n for n in ("scene", "sensor", "action", "randomization",
-                                          "controller") if key in _names(type(getattr(base, n)))),
-                             None)
-                if owner is None:
-                    unknown.append(key)
-                else:
-                    nested[owner][key] = value
-        if unknown:
-            raise ValueError(f"unknown PegInHole option(s): {', '.join(sorted(unknown))}")
-        for name, values in nested.items():
-            if values:
-                current = direct.get(name, getattr(base, name))
-                direct[name] = dataclasses.replace(current, **values)
-        return dataclasses.replace(base, **direct)
+    def with_overrides(self, **kwargs: Any) -> PegInHoleConfig:
+        """This config with keyword overrides of any field of its tree (:mod:`pih_gym.overrides`).
+
+        * Every field has a qualified name, the field names joined by dots:
+          ``"max_episode_s"``, ``"scene.friction"``, ``"controller.joint.filter_cutoff_hz"``,
+          ``"reward.success"`` (:func:`override_names` lists them all).
+        * Its flat name (``friction``, ``filter_cutoff_hz``) works when no other field shares
+          it; two names are shared and must be qualified: ``force_noise_std_n`` (``sensor.`` —
+          the white noise — or ``randomization.`` — its per-episode override) and ``mode``
+          (``action.mode`` or ``controller.joint.mode``).
+        * Aliases: ``action_mode`` for ``action.mode``, ``reward_<term>`` for ``reward.<term>``.
+        * A section (``scene``, ``controller``, ``controller.joint``, ``sensor``, …) takes a
+          config object of its class, or a dict of its fields (``scene={"friction": 0.2}``).
+        * The peg and its clearance go together: an override that changes ``peg_diameter_m``
+          without giving ``clearance_m`` takes the paper's clearance of that peg
+          (:data:`PAPER_CLEARANCES_M`: 20 mm ↔ 40 µm, 30 mm ↔ 420 µm), so
+          ``peg_diameter_m=0.03`` is the paper's 30 mm peg; a diameter the paper does not use
+          needs its ``clearance_m``.
+
+        ``ValueError`` for an unknown name (with "did you mean"), an ambiguous flat name
+        (listing the qualified ones), a field given twice, or a bad value (naming the field and
+        the value)."""
+        overrides = resolve_overrides(self, kwargs, aliases=OVERRIDE_ALIASES,
+                                      noun="PegInHole option")
+        overrides = _pair_clearance_with_peg(self, overrides)
+        return apply_overrides(self, overrides)
 
 
-def _names(cls: type) -> set[str]:
-    return {f.name for f in dataclasses.fields(cls)}
+#: Diameter of each of the paper's pegs [m] → its diametral clearance [m] (paper Sec. III-C).
+PAPER_CLEARANCES_M: Mapping[float, float] = MappingProxyType({0.020: 40e-6, 0.030: 420e-6})
+#: Older flat spellings of :meth:`PegInHoleConfig.with_overrides` → the qualified names.
+OVERRIDE_ALIASES: Mapping[str, str] = MappingProxyType({
+    "action_mode": "action.mode",
+    **{f"reward_{f.name}": f"reward.{f.name}" for f in dataclasses.fields(RewardConfig)},
+})
+
+_PEG, _CLEARANCE = ("scene", "peg_diameter_m"), ("scene", "clearance_m")
+
+
+def override_names() -> tuple[str, ...]:
+    """Every keyword :meth:`PegInHoleConfig.with_overrides` accepts: the qualified name of each
+    field and section, the flat names no two fields share, and :data:`OVERRIDE_ALIASES`."""
+    return ConfigTree.of(PegInHoleConfig()).spellings(aliases=OVERRIDE_ALIASES)
+
+
+def paper_clearance_m(peg_diameter_m: float) -> float:
+    """The paper's clearance of one of its pegs [m]; ``ValueError`` for another diameter."""
+    positive("peg_diameter_m", peg_diameter_m)
+    for diameter, clearance in PAPER_CLEARANCES_M.items():
+        if math.isclose(peg_diameter_m, diameter, rel_tol=1e-9, abs_tol=0.0):
+            return clearance
+    pairs = ", ".join(f"{d} m ↔ {c} m" for d, c in PAPER_CLEARANCES_M.items())
+    raise ValueError(f"peg_diameter_m={peg_diameter_m!r} is not one of the paper's pegs "
+                     f"({pairs}): give its clearance_m too")
+
+
+def _pair_clearance_with_peg(base: PegInHoleConfig, overrides: Overrides) -> Overrides:
+    """Add the paper's clearance when the overrides change the peg but not the clearance."""
+    if _PEG not in overrides.fields or _CLEARANCE in overrides.fields:
+        return overrides
+    scene = overrides.sections.get(("scene",), base.scene)
+    diameter = overrides.fields[_PEG]
+    if diameter == scene.peg_diameter_m:
+        return overrides
+    fields = {**overrides.fields, _CLEARANCE: paper_clearance_m(diameter)}
+    return dataclasses.replace(overrides, fields=fields)

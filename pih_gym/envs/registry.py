@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 #: Keyword overrides of each registered id on top of :class:`PegInHoleConfig`'s defaults.
 ENV_VARIANTS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
     "pih_gym/PegInHole-v0": MappingProxyType({}),
-    "pih_gym/PegInHole30-v0": MappingProxyType({"peg_diameter_m": 0.030, "clearance_m": 420e-6}),
+    "pih_gym/PegInHole30-v0": MappingProxyType({"peg_diameter_m": 0.030}),
 })
 #: The registered ids, in the order of :data:`ENV_VARIANTS`.
 ENV_IDS: tuple[str, ...] = tuple(ENV_VARIANTS)

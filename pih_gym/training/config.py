@@ -25,7 +25,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import inspect
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +34,7 @@ import yaml
 
 from pih_gym.config import lists_to_tuples, parse_assignments
 from pih_gym.envs.registry import ENV_IDS, env_config
+from pih_gym.validation import integer_at_least, is_number
 
 ALGOS = ("ppo", "sac")
 ZOO_KEYS = ("policy", "n_timesteps", "n_envs", "normalize")
@@ -111,11 +111,6 @@ def load_hyperparams(path: str | Path, algo: str, env_id: str) -> dict[str, Any]
     return section
 
 
-def _is_number(value: Any) -> bool:
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(value))
-
-
 def _schedule_value(key: str, value: Any, source: str) -> float:
     if isinstance(value, str) and value.startswith("lin_"):
         value = value[4:]
@@ -125,7 +120,7 @@ def _schedule_value(key: str, value: Any, source: str) -> float:
         except ValueError:
             raise ValueError(f"{source}: {key} must be a number or 'lin_<number>', "
                              f"got {value!r}") from None
-    if not _is_number(value):
+    if not is_number(value):
         raise ValueError(f"{source}: {key} must be a number or 'lin_<number>', got {value!r}")
     return float(value)
 
@@ -152,7 +147,7 @@ def validate_hyperparams(algo: str, hp: Mapping[str, Any], source: str = "hyperp
     if hp.get("policy", "MlpPolicy") != "MlpPolicy":
         raise ValueError(f"{source}: policy must be 'MlpPolicy' (Box observations), "
                          f"got {hp['policy']!r}")
-    if "n_timesteps" in hp and not (_is_number(hp["n_timesteps"]) and hp["n_timesteps"] >= 1):
+    if "n_timesteps" in hp and not (is_number(hp["n_timesteps"]) and hp["n_timesteps"] >= 1):
         raise ValueError(f"{source}: n_timesteps must be a number >= 1, got {hp['n_timesteps']!r}")
     if "n_envs" in hp and not (isinstance(hp["n_envs"], int) and not isinstance(hp["n_envs"], bool)
                                and hp["n_envs"] >= 1):
@@ -352,16 +347,14 @@ class TrainConfig:
         for name, low in (("total_timesteps", 1), ("n_envs", 1), ("checkpoint_freq", 1),
                           ("keep_checkpoints", 1), ("eval_freq", 0), ("eval_n_envs", 1),
                           ("torch_threads", 1), ("seed", 0)):
-            value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < low:
-                raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+            integer_at_least(name, getattr(self, name), low)
         if self.start_method not in ("forkserver", "spawn"):
             raise ValueError(f"start_method must be 'forkserver' or 'spawn', "
                              f"got {self.start_method!r}")
         if self.eval_freq and not self.eval_offsets_m:
             raise ValueError("eval_offsets_m must not be empty when eval_freq > 0")
         for offset in self.eval_offsets_m:
-            if len(offset) != 2 or not all(_is_number(v) for v in offset):
+            if len(offset) != 2 or not all(is_number(v) for v in offset):
                 raise ValueError(f"eval_offsets_m entries must be (dx, dy) in metres, "
                                  f"got {offset!r}")
         if self.eval_freq and len(self.eval_offsets_m) % self.eval_n_envs:
