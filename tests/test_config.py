@@ -149,3 +149,214 @@ def test_unknown_grid_and_unknown_option_are_named():
         grid_locations("papr")
     with pytest.raises(ValueError, match="frictoin"):
         PegInHoleConfig.from_kwargs(frictoin=0.2)
+
+
+# ----------------------------------------------------------------------------- overrides
+# The dataclass tree is enumerated here, independently of pih_gym.overrides: every field must
+# be reachable by its qualified name, and by its flat name when no other field shares it.
+def _tree(node, prefix=()):
+    """(path, value, is_section) of every node of a config tree, depth first."""
+    for f in dataclasses.fields(node):
+        value = getattr(node, f.name)
+        section = dataclasses.is_dataclass(value)
+        yield (*prefix, f.name), value, section
+        if section:
+            yield from _tree(value, (*prefix, f.name))
+
+
+def _leaves(config):
+    return {path: value for path, value, section in _tree(config) if not section}
+
+
+def _default():
+    from pih_gym.envs.config import PegInHoleConfig
+
+    return PegInHoleConfig()
+
+
+#: Fields the generic perturbation below cannot change (strings, None, the peg's pairs).
+CHANGED_VALUE = {
+    ("action", "mode"): "paper",
+    ("controller", "joint", "mode"): "computed_torque",
+    ("scene", "peg_diameter_m"): 0.030,
+    ("randomization", "friction_range"): (0.1, 0.2),
+    ("randomization", "clearance_range_m"): (30e-6, 50e-6),
+    ("randomization", "force_noise_std_n"): 0.3,
+}
+#: Other fields an override changes too: the peg takes the paper's clearance of that peg.
+ALSO_CHANGES = {("scene", "peg_diameter_m"): {("scene", "clearance_m")}}
+
+
+def _candidates(value):
+    """Valid-looking alternatives of a default value, first the likeliest."""
+    if isinstance(value, bool):
+        return [not value]
+    if isinstance(value, int):
+        return [value + 1]
+    if isinstance(value, float):
+        return [v for v in (2 * value, 0.5 * value, 1.1 * value, value + 1.0, value + 0.1,
+                            value + 1e-3) if v != value]
+    if isinstance(value, tuple):
+        return [(v, *value[1:]) for v in _candidates(value[0])]
+    raise AssertionError(f"no alternative for {value!r}: add it to CHANGED_VALUE")
+
+
+def _override_each_leaf():
+    """(path, value, config) for every leaf: the first alternative value the config accepts."""
+    from pih_gym.envs.config import PegInHoleConfig
+
+    out = []
+    for path, default in _leaves(_default()).items():
+        values = [CHANGED_VALUE[path]] if path in CHANGED_VALUE else _candidates(default)
+        for value in values:
+            try:
+                config = PegInHoleConfig.from_kwargs(**{".".join(path): value})
+            except ValueError:
+                continue
+            out.append((path, value, config))
+            break
+        else:
+            raise AssertionError(f"no override of {'.'.join(path)} was accepted: {values}")
+    return out
+
+
+def test_the_tree_has_the_fields_this_test_knows():
+    leaves = _leaves(_default())
+    assert len(leaves) == 64
+    assert ("controller", "joint", "filter_cutoff_hz") in leaves  # two levels down
+    assert set(CHANGED_VALUE) <= set(leaves)
+
+
+def test_every_field_is_reachable_by_its_qualified_name_and_only_it_changes():
+    default = _leaves(_default())
+    for path, value, config in _override_each_leaf():
+        leaves = _leaves(config)
+        assert leaves[path] == value
+        changed = {p for p in default if leaves[p] != default[p]}
+        assert changed == {path} | ALSO_CHANGES.get(path, set()), path
+
+
+def test_every_unique_flat_name_is_the_same_override_and_shared_ones_are_refused():
+    from collections import defaultdict
+
+    from pih_gym.envs.config import PegInHoleConfig
+
+    by_name = defaultdict(list)
+    for path, _, _ in _tree(_default()):
+        by_name[path[-1]].append(".".join(path))
+    shared = {name for name, paths in by_name.items() if len(paths) > 1}
+    assert shared == {"mode", "force_noise_std_n"}
+    for path, value, config in _override_each_leaf():
+        if path[-1] in shared:
+            with pytest.raises(ValueError, match="ambiguous") as error:
+                PegInHoleConfig.from_kwargs(**{path[-1]: value})
+            assert all(repr(q) in str(error.value) for q in by_name[path[-1]])
+        else:
+            assert PegInHoleConfig.from_kwargs(**{path[-1]: value}) == config, path
+
+
+def test_sections_take_a_config_object_or_a_dict_of_their_fields():
+    from pih_gym.config import JointControlConfig, SceneConfig
+    from pih_gym.envs.config import PegInHoleConfig
+
+    base = PegInHoleConfig()
+    config = PegInHoleConfig.from_kwargs(scene={"friction": 0.2, "chamfer_m": 1e-4})
+    assert config == dataclasses.replace(
+        base, scene=dataclasses.replace(base.scene, friction=0.2, chamfer_m=1e-4))
+    config = PegInHoleConfig.from_kwargs(controller={"joint": {"filter_cutoff_hz": 15.0},
+                                                     "admittance.mass": (2.0,) * 6,
+                                                     "mode": "computed_torque"})
+    assert config.controller.joint.filter_cutoff_hz == 15.0
+    assert config.controller.joint.mode == "computed_torque"  # unique inside controller
+    assert config.controller.admittance.mass == (2.0,) * 6
+    assert config.controller.sampling_time_s == base.controller.sampling_time_s
+    # a section object replaces the section; field overrides apply on top of it
+    config = PegInHoleConfig.from_kwargs(scene=SceneConfig(friction=0.3, chamfer_m=2e-4),
+                                         friction=0.25)
+    assert (config.scene.friction, config.scene.chamfer_m) == (0.25, 2e-4)
+    joint = JointControlConfig(filter_cutoff_hz=3.0)
+    assert PegInHoleConfig.from_kwargs(joint=joint).controller.joint is joint
+    assert PegInHoleConfig.from_kwargs(sensor={"force_noise_std_n": 0.3}).sensor.force_noise_std_n \
+        == 0.3
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"scene": None}, r"'scene' is the 'scene' section: give a SceneConfig or a dict"),
+    ({"controller": 3}, r"ControllerConfig or a dict of its fields.*got 3"),
+    ({"controller": {"joint": "fast"}}, r"'controller\.joint' section.*got 'fast'"),
+    ({"scene": _default().sensor}, r"give a SceneConfig.*SensorConfig"),
+    ({"friction": 0.2, "scene": {"friction": 0.3}}, r"'scene\.friction' is given twice"),
+    ({"friction": 0.2, "scene.friction": 0.3}, r"given twice: as 'friction' and as"),
+    ({"action_mode": "paper", "action.mode": "paper"}, "given twice"),
+    ({"frictoin": 0.2}, r"unknown PegInHole option 'frictoin'; did you mean 'friction'"),
+    ({"controller.joint.filter_cutof_hz": 1.0},
+     r"did you mean 'controller\.joint\.filter_cutoff_hz'"),
+    ({"scene": {"frction": 0.2}}, r"'frction' in 'scene'; did you mean 'friction'"),
+    ({"scene": {1: 0.2}}, "names must be strings, got 1"),
+    ({"mode": "paper"}, r"'mode' is ambiguous: it names 'action\.mode' or "
+                        r"'controller\.joint\.mode'"),
+    ({"force_noise_std_n": 0.3}, r"'randomization\.force_noise_std_n' or "
+                                 r"'sensor\.force_noise_std_n'"),
+    ({"scene.friction.x": 0.2}, "unknown PegInHole option 'scene.friction.x'"),
+])
+def test_bad_overrides_are_refused_with_the_fix(kwargs, message):
+    from pih_gym.envs.config import PegInHoleConfig
+
+    with pytest.raises(ValueError, match=message):
+        PegInHoleConfig.from_kwargs(**kwargs)
+
+
+def test_the_overrides_the_repo_uses_keep_working():
+    from pih_gym.envs.config import PegInHoleConfig, override_names
+
+    config = PegInHoleConfig.from_kwargs(
+        peg_diameter_m=0.030, clearance_m=420e-6, friction=0.25, action_mode="paper",
+        control_steps_per_action=25, reward_progress=50.0, reward_failure=0.0,
+        filter_cutoff_hz=15.0, diagonal=(400.0,) * 3 + (40.0,) * 3, torque_noise_std_nm=0.0,
+        hole_offset_half_range_m=0.0, max_episode_s=60.0)
+    assert (config.scene.peg_diameter_m, config.scene.clearance_m) == (0.030, 420e-6)
+    assert config.action.mode == "paper" and config.reward.progress == 50.0
+    assert config.reward.failure == 0.0 and config.controller.joint.filter_cutoff_hz == 15.0
+    assert config.max_episode_steps == 2400
+    names = override_names()
+    assert {"action_mode", "reward_success", "scene.friction", "friction",
+            "controller.joint.filter_cutoff_hz", "filter_cutoff_hz"} <= set(names)
+    assert "mode" not in names and "force_noise_std_n" not in names
+
+
+def test_overrides_of_a_config_keep_its_other_fields():
+    # PegInHoleEnv(config, **kwargs) passes the config's top-level fields, then the kwargs
+    from pih_gym.envs.config import PegInHoleConfig
+
+    custom = PegInHoleConfig.from_kwargs(chamfer_m=2e-4, filter_cutoff_hz=15.0, friction=0.3)
+    top = {f.name: getattr(custom, f.name) for f in dataclasses.fields(custom)}
+    config = PegInHoleConfig.from_kwargs(**{**top, "friction": 0.2})
+    assert config == custom.with_overrides(friction=0.2)
+    assert (config.scene.chamfer_m, config.scene.friction) == (2e-4, 0.2)
+    assert config.controller.joint.filter_cutoff_hz == 15.0
+
+
+# ----------------------------------------------------------------------------- peg ↔ clearance
+def test_the_peg_brings_the_papers_clearance_unless_one_is_given():
+    from pih_gym.envs.config import PAPER_CLEARANCES_M, PegInHoleConfig, paper_clearance_m
+
+    assert dict(PAPER_CLEARANCES_M) == {0.020: 40e-6, 0.030: 420e-6}
+    assert PegInHoleConfig.from_kwargs(peg_diameter_m=0.030).scene.clearance_m == 420e-6
+    assert PegInHoleConfig.from_kwargs(**{"scene.peg_diameter_m": 0.030}).scene.clearance_m \
+        == 420e-6
+    assert PegInHoleConfig.from_kwargs(scene={"peg_diameter_m": 0.030}).scene.clearance_m \
+        == 420e-6
+    thirty = PegInHoleConfig.from_kwargs(peg_diameter_m=0.030)
+    assert thirty.with_overrides(peg_diameter_m=0.020).scene.clearance_m == 40e-6
+    given = PegInHoleConfig.from_kwargs(peg_diameter_m=0.030, clearance_m=100e-6)
+    assert given.scene.clearance_m == 100e-6
+    # the same diameter again is no change of peg: a custom clearance stays
+    assert given.with_overrides(peg_diameter_m=0.030).scene.clearance_m == 100e-6
+    odd = PegInHoleConfig.from_kwargs(peg_diameter_m=0.025, clearance_m=100e-6)
+    assert odd.scene.peg_diameter_m == 0.025
+    with pytest.raises(ValueError, match=r"peg_diameter_m=0\.025 is not one of the paper's "
+                                         r"pegs.*give its clearance_m"):
+        PegInHoleConfig.from_kwargs(peg_diameter_m=0.025)
+    assert paper_clearance_m(0.02) == 40e-6
+    with pytest.raises(ValueError, match=r"peg_diameter_m must be > 0, got -0\.02"):
+        paper_clearance_m(-0.02)

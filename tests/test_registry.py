@@ -118,3 +118,26 @@ def test_short_horizon_truncates_at_its_step_and_max_episode_steps_only_shortens
     assert _steps_until_done(env) == (5, False, True)
     assert env.spec.max_episode_steps == 5
     env.close()
+
+
+# ----------------------------------------------------------------------------- peg ↔ clearance
+def test_the_30mm_peg_on_v0_is_the_30mm_env_and_the_20mm_peg_on_v30_the_20mm_env():
+    thirty = gym.make(V0, peg_diameter_m=0.030)
+    assert thirty.unwrapped.config == env_config(V30)
+    assert thirty.unwrapped.config.scene.clearance_m == 420e-6  # not the 20 mm peg's 40 µm
+    twenty = gym.make(V30, peg_diameter_m=0.020)
+    assert twenty.unwrapped.config == env_config(V0)
+    custom = gym.make(V0, peg_diameter_m=0.030, clearance_m=100e-6)
+    assert custom.unwrapped.config.scene.clearance_m == 100e-6
+    for env in (thirty, twenty, custom):
+        env.close()
+    with pytest.raises(ValueError, match=r"0\.025.*give its clearance_m"):
+        gym.make(V0, peg_diameter_m=0.025)
+
+
+def test_env_made_from_a_config_and_keywords_keeps_the_configs_peg():
+    from pih_gym.envs.peg_in_hole import PegInHoleEnv
+
+    env = PegInHoleEnv(env_config(V30, {"filter_cutoff_hz": 15.0}), friction=0.2)
+    assert env.config == env_config(V30, {"filter_cutoff_hz": 15.0, "friction": 0.2})
+    env.close()
