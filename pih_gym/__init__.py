@@ -5,8 +5,15 @@ Importing the package registers the Gymnasium environments (:mod:`pih_gym.envs.r
 * ``pih_gym/PegInHole-v0`` — 20 mm peg, 40 µm clearance (the paper's tight case);
 * ``pih_gym/PegInHole30-v0`` — 30 mm peg, 420 µm clearance.
 
-Every field of :class:`pih_gym.envs.config.PegInHoleConfig` (and of its nested configs) can be
-overridden with ``gymnasium.make(id, **kwargs)``, e.g. ``friction=0.2``, ``action_mode="paper"``.
+Every field of :class:`pih_gym.envs.config.PegInHoleConfig` and of its nested configs can be
+overridden with ``gymnasium.make(id, **kwargs)`` (:meth:`PegInHoleConfig.with_overrides`): by its
+flat name when no other field shares it (``friction=0.2``, ``filter_cutoff_hz=15.0``), always
+by its qualified dotted name (``**{"sensor.force_noise_std_n": 0.3}``, on the command line
+``--env-kwargs controller.joint.filter_cutoff_hz=15``), or as a section dict
+(``scene={"friction": 0.2}``); ``action_mode`` and ``reward_<term>`` are aliases. A shared flat
+name (``force_noise_std_n``, ``mode``) or a typo is refused with the spellings to use.
+``peg_diameter_m=0.03`` is the paper's 30 mm peg with its 420 µm clearance (an override of the
+peg without ``clearance_m`` takes the paper's clearance of that peg).
 The episode lasts the config's ``max_episode_s`` (``gymnasium.make(id, max_episode_s=60)``
 runs 60 s; no ``max_episode_steps`` needed).
 Without importing the package first, use ``gymnasium.make("pih_gym:pih_gym/PegInHole-v0")``.
