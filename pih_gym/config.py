@@ -270,7 +270,10 @@ def parse_assignments(items: Sequence[str] | None, option: str) -> dict[str, Any
 
 
 def lists_to_tuples(value: Any) -> Any:
-    """JSON lists (nested too) as tuples, the type the frozen configs use."""
+    """JSON lists (nested too, also inside objects: a section's dict of overrides) as tuples,
+    the type the frozen configs use."""
     if isinstance(value, list):
         return tuple(lists_to_tuples(v) for v in value)
+    if isinstance(value, dict):
+        return {k: lists_to_tuples(v) for k, v in value.items()}
     return value

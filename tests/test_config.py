@@ -81,6 +81,8 @@ def test_command_line_assignments_parse_json_without_eval():
     assert parsed == {"friction": 0.2, "action_mode": "paper", "offset": [1, [2, 3]],
                       "flag": True, "code": "__import__('os')"}
     assert lists_to_tuples(parsed["offset"]) == (1, (2, 3))
+    section = parse_assignments(['scene={"hole_offset_m": [0.001, 0]}'], "--env-kwargs")
+    assert lists_to_tuples(section["scene"]) == {"hole_offset_m": (0.001, 0)}
     with pytest.raises(ValueError, match="--env-kwargs entries must be key=value"):
         parse_assignments(["friction"], "--env-kwargs")
 
