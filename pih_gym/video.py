@@ -145,10 +145,9 @@ def record_episode(policy: str | Path, peg_mm: int, offset_mm: tuple[float, floa
         raise ValueError(f"frame_every must be an integer >= 1, got {frame_every!r}")
     path = Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
-    env = make_env(policy, peg_mm, env_kwargs)
+    env = make_env(policy, peg_mm, env_kwargs, render_mode="rgb_array")
     try:
         unwrapped = env.unwrapped
-        unwrapped.render_mode = "rgb_array"
         config = unwrapped.config
         fps = fps if fps is not None else 1.0 / (config.agent_period_s * frame_every)
         if not (np.isfinite(fps) and fps > 0):

@@ -15,27 +15,24 @@ from typing import Any
 
 import numpy as np
 
-from pih_gym.evaluation.grid import PEG_ENV_IDS
+from pih_gym.envs.registry import env_config, env_id_for_peg
 
 __all__ = ["check_policies", "make_env", "run_episode"]
 
 
-def make_env(policy: str | Path, peg_mm: int, env_kwargs: dict[str, Any] | None = None):
+def make_env(policy: str | Path, peg_mm: int, env_kwargs: dict[str, Any] | None = None,
+             render_mode: str | None = None):
     """``gymnasium.make`` of the peg's env for a policy: its action mode (and, for a saved
-    model, its ``env_kwargs.json``), then ``env_kwargs`` on top; the time limit follows the
-    resolved config's ``max_episode_s``."""
+    model, its ``env_kwargs.json``), then ``env_kwargs`` on top; the time limit is the
+    resolved config's ``max_episode_s`` (the registered entry point's)."""
     import gymnasium as gym
 
     import pih_gym  # noqa: F401  (registers the envs)
-    from pih_gym.envs.config import PegInHoleConfig
     from pih_gym.policies import policy_env_kwargs
 
-    if peg_mm not in PEG_ENV_IDS:
-        raise ValueError(f"peg must be one of {sorted(PEG_ENV_IDS)} (mm), got {peg_mm!r}")
-    env_id = PEG_ENV_IDS[peg_mm]
+    env_id = env_id_for_peg(peg_mm)
     kwargs = {**policy_env_kwargs(policy), **(env_kwargs or {})}
-    config = PegInHoleConfig.from_kwargs(**{**gym.spec(env_id).kwargs, **kwargs})
-    return gym.make(env_id, max_episode_steps=config.max_episode_steps, **kwargs)
+    return gym.make(env_id, render_mode=render_mode, **kwargs)
 
 
 
@@ -43,17 +40,12 @@ def check_policies(policies: Sequence[str | Path], pegs: Sequence[int],
                     env_kwargs: dict[str, Any]) -> None:
     """Fail before any episode runs: unknown names, missing files, bad env options, and
     baselines their action mode cannot express."""
-    import gymnasium as gym
-
-    import pih_gym  # noqa: F401
-    from pih_gym.envs.config import PegInHoleConfig
     from pih_gym.policies import baseline_policy, is_baseline, policy_env_kwargs
 
     for policy in policies:
         kwargs = {**policy_env_kwargs(policy), **env_kwargs}
         for peg in pegs:
-            config = PegInHoleConfig.from_kwargs(**{**gym.spec(PEG_ENV_IDS[peg]).kwargs,
-                                                    **kwargs})
+            config = env_config(env_id_for_peg(peg), kwargs)
             if is_baseline(policy):
                 baseline_policy(str(policy), config)
 

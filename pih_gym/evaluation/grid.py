@@ -16,13 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
+from pih_gym.envs.registry import PEG_ENV_IDS  # re-exported: peg diameter [mm] → env id
+
 __all__ = [
     "CSV_COLUMNS", "GRIDS", "PEG_ENV_IDS", "EpisodeResult", "EpisodeTask", "episode_seed",
     "episode_tasks", "grid_locations", "policy_label",
 ]
 
-PEG_ENV_IDS: dict[int, str] = {20: "pih_gym/PegInHole-v0", 30: "pih_gym/PegInHole30-v0"}
-"""Peg diameter [mm] → registered env id."""
 
 CSV_COLUMNS = ("policy", "peg_mm", "dx_mm", "dy_mm", "trial", "seed", "success",
                "insertion_time_s", "max_force_n", "final_lateral_error_mm")

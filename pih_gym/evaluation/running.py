@@ -16,9 +16,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from pih_gym.envs.registry import env_id_for_peg
 from pih_gym.evaluation.episode import check_policies, make_env, run_episode
 from pih_gym.evaluation.grid import (
-    PEG_ENV_IDS,
     EpisodeResult,
     EpisodeTask,
     episode_tasks,
@@ -120,7 +120,7 @@ def evaluate(
 
     Args:
         policies: baseline names (:data:`pih_gym.policies.BASELINES`) or paths to SB3 models.
-        pegs: peg diameters [mm] (:data:`PEG_ENV_IDS`).
+        pegs: peg diameters [mm] (:data:`pih_gym.envs.registry.PEG_ENV_IDS`).
         grid: a name in :data:`GRIDS`; ignored when ``locations`` is given.
         trials: episodes per location (the paper: 5). Without randomisation in ``env_kwargs``
             (sensor noise, friction range, …) the trials of a location are identical.
@@ -163,8 +163,7 @@ def evaluate(
     if ray_address is not None and backend != "ray":
         raise ValueError(f"ray_address {ray_address!r} needs backend='ray'")
     for peg in pegs:
-        if peg not in PEG_ENV_IDS:
-            raise ValueError(f"peg must be one of {sorted(PEG_ENV_IDS)} (mm), got {peg!r}")
+        env_id_for_peg(peg)  # ValueError naming the known pegs
     if backend == "ray":  # actors run elsewhere (another cwd, another node): absolute paths
         policies = [p if is_baseline(p) else str(Path(p).resolve()) for p in policies]
     labels = [policy_label(p) for p in policies]

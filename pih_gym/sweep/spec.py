@@ -317,8 +317,8 @@ class SweepSpec:
 
 
 def peg_of(env_id: str) -> int:
-    """The peg diameter [mm] of an env id (:data:`pih_gym.evaluation.PEG_ENV_IDS`)."""
-    from pih_gym.evaluation import PEG_ENV_IDS
+    """The peg diameter [mm] of an env id (:data:`pih_gym.envs.registry.PEG_ENV_IDS`)."""
+    from pih_gym.envs.registry import PEG_ENV_IDS
 
     for peg, known in PEG_ENV_IDS.items():
         if known == env_id:
