@@ -64,7 +64,7 @@ import numpy as np
 from pih_gym import stiffness as st
 
 __all__ = [
-    "CaptureMap", "CapturePrediction", "OUTCOMES", "capture_map", "paper_grid_offsets_m",
+    "OUTCOMES", "CaptureMap", "CapturePrediction", "capture_map", "paper_grid_offsets_m",
     "predict_capture", "square_grid_offsets_m",
 ]
 
@@ -190,7 +190,11 @@ def _model(stiffness: object, friction: float, command_depth_m: float, peg_radiu
 def _centre_of_pressure(model: _Model, hx: float, hy: float) -> tuple[float, float]:
     """``p`` [m] relative to the tip for the hole at ``(hx, hy)`` from the tip (step 1)."""
     d = math.hypot(hx, hy)
-    lever = st.centre_of_pressure_distance(d, model.r, model.R)
+    # Not closer than (R − r)(1 + 1e-5) to the capture circle: there the resting area → 0 and
+    # centre_of_pressure_distance loses its digits to cancellation (l = −21 mm at 1e-9 relative
+    # for the 20 mm peg; 1e-5 relative is 0.2 nm, l there equals its limit r to 5e-6 relative).
+    edge = model.capture_radius * (1.0 + 1e-5)
+    lever = st.centre_of_pressure_distance(max(d, edge), model.r, model.R)
     return -lever * hx / d, -lever * hy / d
 
 
@@ -366,18 +370,21 @@ def predict_capture(
         surplus = min(surplus, g_start)
         size = step
         end = (u[0] + size * vx, u[1] + size * vy)
-        entry = _segment_enters_disk(h0, u, end, capture)
-        if entry is not None:
-            path.append((h0[0] - entry[0], h0[1] - entry[1]))
-            margins.append(g_start)
-            return result("inserts", entry, surplus, fz0, drive0, path, margins)
 
         def margin_along(t: float, ux=u[0], uy=u[1], vx=vx, vy=vy) -> float:
             px, py = ux + t * vx, uy + t * vy
             ex, ey, fz = _unbalanced(model, px, py, h0[0] - px, h0[1] - py, vx, vy)
             return ex * vx + ey * vy if fz > 0.0 else -math.inf
 
+        entry = _segment_enters_disk(h0, u, end, capture)
+        if entry is not None:  # the step reaches the capture disk: cut it at the entry point
+            size = math.hypot(entry[0] - u[0], entry[1] - u[1])
+            end = entry
         g_end = margin_along(size)
+        if entry is not None and g_end > 0.0:  # the drive lasts to the disk: inserts
+            path.append((h0[0] - entry[0], h0[1] - entry[1]))
+            margins.append(g_end)
+            return result("inserts", entry, min(surplus, g_end), fz0, drive0, path, margins)
         if g_end <= 0.0:  # the drive along the motion runs out inside this step: bisect
             lo, hi = 0.0, size
             for _ in range(_BISECTIONS):
