@@ -253,3 +253,53 @@ def test_bad_input_raises_naming_the_value(kwargs, match):
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         predict_capture(**args)
+
+
+def test_step_size_does_not_change_the_answer():
+    # The maps use 50 µm steps, the table 25 µm: same outcomes, stall points within 1 nm (the
+    # crossing is bisected; the step only has to be short against l(δ)'s variation, mm).
+    for peg_mm in PEGS:
+        for mu in (0.0, 0.1, 0.2):
+            a = capture_map(paper_grid_offsets_m(), analytic(peg_mm), mu, DEPTH, *PEGS[peg_mm])
+            b = capture_map(paper_grid_offsets_m(), analytic(peg_mm), mu, DEPTH, *PEGS[peg_mm],
+                            step_m=50e-6)
+            assert a.outcome == b.outcome
+            np.testing.assert_allclose(a.final_offset_m, b.final_offset_m, atol=1e-9)
+
+
+def test_symmetric_design_is_held_by_friction_its_force_is_small():
+    # Same cross compliance as the analytic design but a 15x softer lateral axis: the symmetric
+    # 20 mm design has C[y, y] = k_rx / (k_yy k_rx - k_n^2) = 30.0 mm/N, so the moment's 5 mm at
+    # δ_set is only 5 / 30.0 = 0.167 N of lateral force; friction μ f_z = 0.5 N at μ = 0.05
+    # holds it at the start. Threshold μ* = 0.0167 (axes). At μ = 0 it inserts as the analytic.
+    k_n = 152.75398026478572  # policies.symmetric_coupling_for_compliance for the 20 mm peg
+    K = np.diag(st.PAPER_DIAGONAL)
+    K[st.Y, st.RX] = K[st.RX, st.Y] = k_n
+    K[st.X, st.RY] = K[st.RY, st.X] = -k_n
+    c_yy = 50.0 / (500.0 * 50.0 - k_n ** 2)
+    assert c_yy == pytest.approx(0.030008, rel=1e-4)
+    assert predict((0.0, 0.005), K, 0.0).inserts
+    threshold = 0.005 / (c_yy * 10.0)
+    assert predict((0.0, 0.005), K, 0.99 * threshold).inserts is False
+    assert predict((0.0, 0.005), K, 0.99 * threshold).iterations > 0
+    stuck = predict((0.0, 0.005), K, 1.01 * threshold)
+    assert stuck.iterations == 0
+    assert stuck.surplus_m == pytest.approx((0.005 / c_yy - 1.01 * threshold * 10.0) * c_yy,
+                                            abs=1e-12)
+
+
+def test_figure_inputs_are_checked_and_a_png_is_written(tmp_path):
+    from pih_gym.capture_figure import CapturePanel, SimulationGrid, plot_capture_maps
+
+    axis = np.linspace(-8.0, 8.0, 5)
+    with pytest.raises(ValueError, match=r"theory_inserts must have shape \(5, 5\)"):
+        CapturePanel("x", axis, axis, np.zeros((4, 5), bool), np.zeros((5, 5)), ())
+    with pytest.raises(ValueError, match="trials must be >= 1"):
+        SimulationGrid("s", np.zeros(2), np.zeros(2), np.zeros(2), np.array([1, 0]))
+    sim = SimulationGrid("paper grid", np.array([0.0, 5.0]), np.array([0.0, 0.0]),
+                         np.array([2, 0]), np.array([2, 2]))
+    inserts = np.hypot(*np.meshgrid(axis, axis)) < 5.0
+    panel = CapturePanel("analytic", axis, axis, inserts, np.where(inserts, 0.0, 3.0), (sim,))
+    out = tmp_path / "maps.png"
+    plot_capture_maps([panel], out)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
