@@ -64,8 +64,8 @@ import numpy as np
 from pih_gym import stiffness as st
 
 __all__ = [
-    "OUTCOMES", "CaptureMap", "CapturePrediction", "capture_map", "paper_grid_offsets_m",
-    "predict_capture", "square_grid_offsets_m",
+    "OUTCOMES", "CaptureMap", "CapturePrediction", "capture_map", "capture_radius_m",
+    "paper_grid_offsets_m", "predict_capture", "square_grid_offsets_m",
 ]
 
 OUTCOMES: tuple[str, ...] = ("inserts", "stalls", "contact_lost", "unresolved")
@@ -414,6 +414,53 @@ def predict_capture(
             return result("stalls", u, 0.0, fz0, drive0, path, margins)
         if travelled > limit or len(path) > max_steps:
             return result("unresolved", u, surplus, fz0, drive0, path, margins)
+
+
+def capture_radius_m(
+    direction: Sequence[float] | np.ndarray,
+    stiffness: object,
+    friction: float,
+    command_depth_m: float,
+    peg_radius_m: float,
+    hole_radius_m: float,
+    *,
+    max_radius_m: float = 0.02,
+    tolerance_m: float = 1e-7,
+    step_m: float = 50e-6,
+) -> float:
+    """Largest start distance along ``direction`` (any non-zero 2-vector) from which
+    :func:`predict_capture` inserts [m], by bisection on ``[R − r, max_radius_m]`` to
+    ``tolerance_m``; ``max_radius_m`` if it inserts even from there.
+
+    Assumes the inserting starts on the ray form one interval from the hole outward. For the
+    analytic design that holds and the answer has a closed form: the 1-D margin must stay
+    positive on the way in, so ``ρ(μ) = min_δ (|c| f_z l(δ) + δ) − μ f_z / k_yy``
+    (20 mm peg: 7.51 mm at μ = 0, 5.51 at μ = 0.1; tested).
+    """
+    d = np.asarray(direction, dtype=float)
+    if d.shape != (2,) or not np.all(np.isfinite(d)) or not np.hypot(*d) > 0.0:
+        raise ValueError(f"direction must be a finite non-zero (dx, dy), got {direction!r}")
+    unit = d / np.hypot(*d)
+    lo = _finite_float(hole_radius_m, "hole_radius_m") - _finite_float(peg_radius_m,
+                                                                        "peg_radius_m")
+    hi = _finite_float(max_radius_m, "max_radius_m")
+    tol = _finite_float(tolerance_m, "tolerance_m")
+    if not (hi > lo and tol > 0.0):
+        raise ValueError(f"need max_radius_m > R - r and tolerance_m > 0, got {hi!r}, {tol!r}")
+
+    def inserts(radius: float) -> bool:
+        return predict_capture(radius * unit, stiffness, friction, command_depth_m, peg_radius_m,
+                               hole_radius_m, step_m=step_m).inserts
+
+    if inserts(hi):
+        return hi
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if inserts(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo
 
 
 # ----------------------------------------------------------------------------- maps

@@ -13,6 +13,7 @@ import pytest
 from pih_gym import stiffness as st
 from pih_gym.quasi_static import (
     capture_map,
+    capture_radius_m,
     paper_grid_offsets_m,
     predict_capture,
     square_grid_offsets_m,
@@ -303,3 +304,20 @@ def test_figure_inputs_are_checked_and_a_png_is_written(tmp_path):
     out = tmp_path / "maps.png"
     plot_capture_maps([panel], out)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("peg_mm", PEGS)
+def test_capture_radius_closed_form(peg_mm):
+    # 1-D margin g = |c| f_z l(δ) + δ - δ0 - μ f_z / k_yy must stay > 0 on (R - r, δ0], so the
+    # analytic design inserts from δ0 < ρ(μ) = min_δ (|c| f_z l(δ) + δ) - μ f_z / k_yy:
+    # the capture radius shrinks by exactly μ f_z / k_yy = 2 mm per 0.1 of μ.
+    # (20 mm: ρ(0) = 7.51 mm, ρ(0.1) = 5.51; 30 mm: 7.26, 5.26.)
+    r, R = PEGS[peg_mm]
+    K = analytic(peg_mm)
+    c = abs(st.compliance(K)[st.Y, st.RX])
+    deltas = np.linspace(R - r + 1e-7, 0.008, 20001)
+    rho0 = min(c * 10.0 * st.centre_of_pressure_distance(d, r, R) + d for d in deltas)
+    for mu, direction in ((0.0, (1.0, 0.0)), (0.1, (0.0, -1.0)), (0.1, (1.0, 1.0))):
+        rho = capture_radius_m(direction, K, mu, DEPTH, r, R)
+        assert rho == pytest.approx(rho0 - mu * 10.0 / 500.0, abs=1e-6)
+    assert rho0 == pytest.approx({20: 0.007512, 30: 0.007259}[peg_mm], abs=1e-6)

@@ -40,6 +40,7 @@ from pih_gym.policies import (  # noqa: E402
 )
 from pih_gym.quasi_static import (  # noqa: E402
     capture_map,
+    capture_radius_m,
     paper_grid_offsets_m,
     square_grid_offsets_m,
 )
@@ -247,6 +248,32 @@ def table(cases: dict, successes: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def radius_table(cases: dict) -> list[str]:
+    """Capture radius along +x and along the diagonal (the designs here are the same in every
+    direction; both are printed to show it)."""
+    lines = ["", "## Capture radius (theory)", "",
+             "Largest start distance that still inserts, mm, along +x / along (1, 1) "
+             "(`quasi_static.capture_radius_m`). For the analytic design "
+             "ρ(μ) = min_δ(|c| f_z l(δ) + δ) − μ f_z / k_yy: 2 mm less per 0.1 of μ.", "",
+             "| design | peg | " + " | ".join(f"μ = {mu:g}" for mu in TABLE_FRICTIONS) + " |",
+             "|---|---|" + "---|" * len(TABLE_FRICTIONS)]
+    for design in ("analytic", "symmetric"):
+        for peg in PEGS_MM:
+            base = cases[("docs/evaluation", "analytic", peg)]
+            cells = []
+            for mu in TABLE_FRICTIONS:
+                case = Case(design, peg, mu, base.horizon_s, base.peg_radius_m,
+                            base.hole_radius_m, base.command_depth_m, base.diagonal, "paper", 0,
+                            "theory")
+                K = DESIGNS[design](config_for(case))
+                radii = [capture_radius_m(d, K, mu, case.command_depth_m, case.peg_radius_m,
+                                          case.hole_radius_m, tolerance_m=1e-6)
+                         for d in ((1.0, 0.0), (1.0, 1.0))]
+                cells.append(" / ".join(f"{x * 1e3:.2f}" for x in radii))
+            lines.append(f"| {design} | {peg} mm | " + " | ".join(cells) + " |")
+    return lines
+
+
 def main() -> None:
     cases = read_cases()
     successes = {d: read_successes(d) for d in EVALUATIONS}
@@ -260,6 +287,7 @@ def main() -> None:
         "| case | simulation | theory inserts | sim inserts | agree | both | theory only | "
         "sim only |", "|---|---|---|---|---|---|---|---|", *agreement, "",
         *(f"- {n}" for n in notes)]
+    lines += radius_table(cases)
     (OUT / "paper_grid.md").write_text(table(cases, successes) + "\n".join(lines) + "\n")
     for note in notes:
         print(note)
