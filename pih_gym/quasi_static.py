@@ -6,7 +6,7 @@ tip (centre of the peg's bottom face), z up, wrench ``F = [f_x f_y f_z τ_x τ_y
 what the plate applies to the peg about the tip, ``ΔX = C F`` with the compliance ``C = K⁻¹``
 (eq. (stiffness_matrix_inverse)).
 
-The model (Sec. II-D, eq. (eqnation2_+y), generalised to 2-D and to any K)
+The model (Sec. II-E, eq. (eqnation2_+y), generalised to 2-D and to any K)
 --------------------------------------------------------------------------
 State: the tip's lateral displacement ``u = (ΔX_x, ΔX_y)`` [m] from the commanded position.
 The hole's axis is at ``h0`` [m] from the commanded tip (the start offset, = the grid's
@@ -24,14 +24,15 @@ The hole's axis is at ``h0`` [m] from the commanded tip (the start offset, = the
 3. Vertical constraint. The plate holds the tip ``ΔL`` above the command: ``(C F)_z = ΔL``. For
    the paper's triangular K this is ``f_z = k_zz ΔL`` (10 N for k_zz = 500 N/m, ΔL = 20 mm); for
    any K it is solved with the lateral equations below. ``f_z ≤ 0``: contact lost.
-4. Lateral equilibrium. ``u = (C F)_{x,y}``. Write ``D(u)`` = the frictionless target
+4. Lateral equilibrium. ``u = (C F)_{x,y}``. Write ``u*(u)`` = the frictionless target
    (``f_t = 0``) and ``A`` = the 2×2 lateral response to ``f_t``. At rest (stick) some
    ``|f_t| ≤ μ f_z`` satisfies 3.–4. (solved exactly as a 3×3 linear system for ``f_z, f_t``).
    Otherwise the peg slides with direction ``v̂`` and kinetic friction ``f_t = −μ f_z v̂``; the
    unbalanced displacement is ``e(u, v̂) = (C F)_{x,y} − u`` and the peg moves along it:
    ``v̂ = e / |e|`` (solved by fixed-point iteration in v̂). That is the overdamped admittance
-   ``D ΔẊ = F − K ΔX`` with the rotations at equilibrium and ``D ∝ K`` on x, y (the paper's
-   D/K = 0.1 s on both); for an isotropic ``A = c I`` (every baseline here) ``v̂ ∥ D(u) − u``.
+   (eq. (admmitance_formula) without ``M``) ``D ΔẊ = F − K ΔX`` with the rotations at
+   equilibrium and the damping ``D ∝ K`` on x, y (the paper's D/K = 0.1 s on both); for an
+   isotropic ``A = c I`` (every baseline here) ``v̂ ∥ u*(u) − u``.
 5. Path. From ``u = 0`` the peg follows ``v̂`` in steps of at most ``step_m`` and stops at the
    first point where it sticks; each step's end is checked with the margin ``g = e(u, v̂)·v̂``
    of the direction it is moving in, and a sign change is refined by bisection. A step whose
@@ -101,7 +102,7 @@ class CapturePrediction:
     contact_force_n: float
     """Normal force ``f_z`` at the start, from the vertical constraint [N]."""
     start_drive_m: np.ndarray
-    """(2,) frictionless target ``D(0)`` at the start: the lateral displacement the contact wrench
+    """(2,) frictionless target ``u*(0)`` at the start: the lateral displacement the contact wrench
     asks for with μ = 0 [m] (zero for RCC / diagonal K)."""
     path_m: np.ndarray
     """(n, 2) hole offset relative to the tip at the start and after every step [m]."""
@@ -217,7 +218,7 @@ def _static_margin(model: _Model, ux: float, uy: float, hx: float, hy: float
     Solves ``[a_z bx_z by_z; a_x bx_x by_x; a_y bx_y by_y] [f_z, f_x, f_y] = [ΔL, u_x, u_y]``
     for the friction needed to hold the peg at ``u``; margin ``(|f_t| − μ f_z) |A ê|`` (> 0:
     friction cannot hold it, it slides; ``|A ê|`` converts the excess force to metres along the
-    needed friction's direction ê). ``D`` is the frictionless target at this contact.
+    needed friction's direction ê). ``D`` is the frictionless target ``u*`` at this contact.
     """
     px, py = _centre_of_pressure(model, hx, hy)
     (ax, bxx, byx), (ay, bxy, byy), (az, bxz, byz) = _responses(model, px, py)
@@ -252,7 +253,7 @@ def _unbalanced(model: _Model, ux: float, uy: float, hx: float, hy: float, vx: f
 
 def _sliding_direction(model: _Model, ux: float, uy: float, hx: float, hy: float,
                        drive: tuple[float, float]) -> tuple[float, float] | None:
-    """The self-consistent ``v̂ = e(u, v̂) / |e|`` (step 4), starting from ``D(u) − u``."""
+    """The self-consistent ``v̂ = e(u, v̂) / |e|`` (step 4), starting from ``u*(u) − u``."""
     vx, vy = drive[0] - ux, drive[1] - uy
     norm = math.hypot(vx, vy)
     if not norm > 0.0:
