@@ -10,7 +10,7 @@ A model directory (a training run's root, its ``best/`` or one of its checkpoint
     replay_buffer.pkl   SAC's replay buffer (checkpoints of off-policy runs only)
 
 :mod:`pih_gym.training.checkpoints` writes them; :func:`model_file`, :func:`read_env_kwargs`,
-:func:`load_model` and :func:`load_vecnormalize` read them.
+:func:`read_model_meta`, :func:`load_model` and :func:`load_vecnormalize` read them.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from typing import Any
 __all__ = [
     "ENV_KWARGS_FILE", "MODEL_FILE", "MODEL_META_FILE", "REPLAY_BUFFER_FILE",
     "VECNORMALIZE_FILE", "load_model", "load_vecnormalize", "model_file", "read_env_kwargs",
+    "read_model_meta",
 ]
 
 MODEL_FILE = "model.zip"
@@ -63,6 +64,18 @@ def read_env_kwargs(model_path: str | Path) -> dict[str, Any]:
     if not isinstance(kwargs, dict):
         raise ValueError(f"{sidecar} must hold a JSON object, got {type(kwargs).__name__}")
     return {k: tuple(v) if isinstance(v, list) else v for k, v in kwargs.items()}
+
+
+def read_model_meta(model_path: str | Path) -> dict[str, Any] | None:
+    """``model.json`` beside a model (algo, ``env_id`` it was trained on, interface, seed), or
+    None without one (a model not saved by :mod:`pih_gym.training`) or when it is no JSON
+    object."""
+    path = Path(model_path).parent / MODEL_META_FILE
+    try:
+        meta = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return meta if isinstance(meta, dict) else None
 
 
 def load_model(path: str | Path, algo: type | None = None) -> Any:

@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 import json
 import sys
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -44,17 +45,19 @@ def parse_env_kwargs(items: Sequence[str] | None) -> dict[str, Any]:
 
 def _evaluate(args: argparse.Namespace) -> int:
     import pih_gym
-    from pih_gym.evaluation import evaluate, summary_tables, write_outputs
+    from pih_gym.evaluation import evaluate, prepare_output_dir, summary_tables, write_outputs
 
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     out = Path(args.out)
     if args.address is not None and not args.ray:
         raise ValueError(f"--address {args.address} needs --ray")
+    prepare_output_dir(out, overwrite=args.overwrite)  # before any episode runs
     backend = "ray" if args.ray else "processes"
     workers = args.workers if args.workers is not None else (0 if args.ray else 1)
     results = evaluate(args.policy, pegs=args.peg, grid=args.grid, trials=args.trials,
                        seed=args.seed, env_kwargs=env_kwargs, workers=workers,
-                       progress=not args.quiet, backend=backend, ray_address=args.address)
+                       progress=not args.quiet, backend=backend, ray_address=args.address,
+                       any_peg=args.any_peg)
     paths = write_outputs(results, out, title=f"Evaluation on the {args.grid} grid, "
                                               f"{args.trials} trials per location")
     command = {
@@ -69,6 +72,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         "backend": backend,
         "ray_address": args.address,
         "env_kwargs": env_kwargs,
+        "any_peg": args.any_peg,
         "configs": _resolved_configs(args.policy, args.peg, env_kwargs),
     }
     (out / "command.json").write_text(json.dumps(command, indent=1, default=str) + "\n")
@@ -178,18 +182,40 @@ def _with_ray_hint(func: Any) -> Any:
     return run
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Every option's default in ``--help`` (``argparse.ArgumentDefaultsHelpFormatter``), except
+    where there is none to show: a ``None`` default (the help says what applies instead) and an
+    off flag; descriptions keep their line breaks."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default is None or action.default is False:
+            return action.help
+        return super()._get_help_string(action)
+
+
+def _command(sub: Any, name: str, summary: str, description: str) -> argparse.ArgumentParser:
+    """A sub-command with a one-line ``summary`` (the top ``--help``), a ``description`` (its
+    own ``--help``) and the defaults shown."""
+    text = textwrap.fill(summary.replace("%%", "%") + ".", 88)  # descriptions: no %-format
+    return sub.add_parser(name, help=summary, description=f"{text}\n\n{description}",
+                          formatter_class=HelpFormatter)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="pih-gym", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
-    induction = sub.add_parser(
-        "reproduce-induction",
-        help="the paper's induction simulation (Sec. III-B): K_n20..K_n120 and K_d20, K_d30",
-    )
+    parser = argparse.ArgumentParser(prog="pih-gym", description=__doc__,
+                                     formatter_class=HelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    induction = _command(
+        sub, "reproduce-induction",
+        "the paper's induction simulation (Sec. III-B): K_n20..K_n120 and K_d20, K_d30",
+        "A 20 mm peg above a flat plate is commanded 20 mm below the surface with each matrix;\n"
+        "writes OUT/induction.csv, OUT/induction.png and OUT/command.json, prints the table and\n"
+        "exits 1 if a run diverged.")
     induction.add_argument("--out", required=True, help="output directory")
     induction.add_argument("--frictions", type=float, nargs="+", default=None,
                            help="friction coefficients (default: 0.4 0)")
     induction.add_argument("--duration", type=float, default=None,
-                           help="simulated seconds per run (default 6)")
+                           help="simulated seconds per run (default: 6)")
     induction.add_argument("--dob-cutoff-hz", type=float, default=None,
                            help="disturbance-observer cutoff g [Hz] (default: the config's)")
     induction.set_defaults(func=_reproduce_induction)
@@ -198,31 +224,39 @@ def build_parser() -> argparse.ArgumentParser:
     from pih_gym.evaluation import GRIDS
     from pih_gym.policies import BASELINES
 
-    evaluation = sub.add_parser(
-        "evaluate",
-        help="policies on the paper's grid of hole position errors (Sec. III-C): results.csv, "
-             "summary.md, heat maps, one episode's time series",
-    )
+    evaluation = _command(
+        sub, "evaluate",
+        "policies on the paper's grid of hole position errors (Sec. III-C): results.csv, "
+        "summary.md, heat maps, one episode's time series",
+        "Every policy runs on every peg at every grid location, --trials times, on the same\n"
+        "seeds. A saved model runs only on the peg it was trained on (its model.json) unless\n"
+        "--any-peg is given. An --out holding an earlier evaluation is refused (or --overwrite).")
     evaluation.add_argument("--policy", nargs="+", default=["analytic", "rcc"],
                             metavar="NAME|MODEL.zip",
-                            help=f"baselines ({', '.join(BASELINES)}) or saved SB3 models "
-                                 "(default: analytic rcc)")
+                            help=f"baselines ({', '.join(BASELINES)}) or saved SB3 models")
     evaluation.add_argument("--peg", type=int, nargs="+", default=[20, 30],
                             choices=sorted(PEG_ENV_IDS), help="peg diameters [mm]")
+    evaluation.add_argument("--any-peg", action="store_true",
+                            help="evaluate saved models on pegs they were not trained on too "
+                                 "(otherwise refused)")
     evaluation.add_argument("--grid", default="paper", choices=sorted(GRIDS),
                             help="paper: {-5,0,5}^2 mm; dense: 11x11 over ±8 mm")
     evaluation.add_argument("--trials", type=int, default=5, help="episodes per location")
     evaluation.add_argument("--seed", type=int, default=0, help="base seed of the episodes")
     evaluation.add_argument("--workers", type=int, default=None,
-                            help="parallel processes (default 1); with --ray: Ray actors "
-                                 "(default: one per CPU of the cluster)")
+                            help="parallel processes (default: 1, this process); with --ray: "
+                                 "Ray actors (default: one per CPU of the cluster)")
     evaluation.add_argument("--ray", action="store_true",
                             help="run the episodes on Ray actors (same seeds, same rows as a "
                                  "serial run; needs pih-gym[sweep])")
     evaluation.add_argument("--address", default=None, metavar="ADDR",
                             help="with --ray: join the Ray cluster at ADDR (e.g. HEAD:6379) "
                                  "instead of starting a local instance")
-    evaluation.add_argument("--out", required=True, help="output directory")
+    evaluation.add_argument("--out", required=True,
+                            help="output directory (one holding an earlier evaluation: only "
+                                 "with --overwrite)")
+    evaluation.add_argument("--overwrite", action="store_true",
+                            help="replace the files of an earlier evaluation in --out")
     evaluation.add_argument("--env-kwargs", nargs="+", default=None, metavar="KEY=VALUE",
                             help="env config overrides, values as JSON when they parse "
                                  "(e.g. friction=0.2 friction_range=[0.05,0.3])")
@@ -231,11 +265,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     import pih_gym
 
-    trainer = sub.add_parser(
-        "train",
-        help="train PPO or SAC (Stable-Baselines3): hyperparameters from training/hyperparams/"
-             "<algo>.yml keyed by env id, atomic checkpoints, --resume",
-    )
+    trainer = _command(
+        sub, "train",
+        "train PPO or SAC (Stable-Baselines3): hyperparameters from training/hyperparams/"
+        "<algo>.yml keyed by env id, atomic checkpoints, --resume",
+        "A new run needs --algo, --env and --out; --resume RUN_DIR continues one from its\n"
+        "newest complete checkpoint (a finished run only with a larger --total-timesteps).\n"
+        "Options left out take the YAML's values (new run) or the run's (--resume).")
     trainer.add_argument("--algo", choices=("ppo", "sac"), default=None,
                          help="algorithm (required for a new run)")
     trainer.add_argument("--env", choices=pih_gym.ENV_IDS, default=None,
@@ -247,30 +283,32 @@ def build_parser() -> argparse.ArgumentParser:
     trainer.add_argument("--total-timesteps", type=int, default=None,
                          help="budget in agent steps counted from 0 (default: the YAML's "
                               "n_timesteps); with --resume, a new budget for the run")
-    trainer.add_argument("--seed", type=int, default=None, help="seed (default 0)")
+    trainer.add_argument("--seed", type=int, default=None,
+                         help="seed (default: 0 for a new run)")
     trainer.add_argument("--hyperparams", default=None, metavar="FILE",
                          help="YAML keyed by env id (default: training/hyperparams/<algo>.yml)")
     trainer.add_argument("--params", nargs="+", default=None, metavar="KEY=VALUE",
                          help="hyperparameter overrides, values as JSON when they parse "
                               "(e.g. learning_rate=1e-4 'policy_kwargs={\"net_arch\": [64, 64]}')")
     trainer.add_argument("--checkpoint-freq", type=int, default=None,
-                         help="agent steps between atomic checkpoints (default 20000)")
+                         help="agent steps between atomic checkpoints (default: 20000)")
     trainer.add_argument("--keep-checkpoints", type=int, default=None,
-                         help="complete checkpoints kept (default 2)")
+                         help="complete checkpoints kept (default: 2)")
     trainer.add_argument("--eval-freq", type=int, default=None,
                          help="agent steps between evaluations on the held-out offsets "
-                              "(default 20000; 0: none)")
+                              "(default: 20000; 0: none)")
     trainer.add_argument("--resume", default=None, metavar="RUN_DIR",
                          help="continue RUN_DIR from its newest complete checkpoint")
     trainer.add_argument("--out", default=None, metavar="RUN_DIR", help="run directory")
     trainer.add_argument("--quiet", action="store_true", help="no progress bar, no log table")
     trainer.set_defaults(func=_train)
 
-    sweep = sub.add_parser(
-        "sweep",
-        help="trials of a sweep file (algorithms x envs x hyperparameters x seeds) on Ray Tune: "
-             "one training run each, evaluated; resumable (docs/sweeps.md)",
-    )
+    sweep = _command(
+        sub, "sweep",
+        "trials of a sweep file (algorithms x envs x hyperparameters x seeds) on Ray Tune: "
+        "one training run each, evaluated; resumable (docs/sweeps.md)",
+        "Re-running the same command resumes: finished trials are skipped, interrupted ones\n"
+        "continue from their newest checkpoint. Exits 1 if a trial failed. Needs pih-gym[sweep].")
     sweep.add_argument("sweep_file", metavar="SWEEP.yaml", help="the sweep file")
     sweep.add_argument("--out", required=True, metavar="DIR",
                        help="sweep directory: one run directory per trial, the summary (with "
@@ -283,42 +321,53 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--quiet", action="store_true", help="no Tune progress table")
     sweep.set_defaults(func=_with_ray_hint(_sweep))
 
-    report = sub.add_parser(
-        "sweep-report",
-        help="a sweep's table (mean ± 95%% CI over seeds of success rate and insertion time) "
-             "and learning curves with seed bands; no Ray needed",
-    )
+    report = _command(
+        sub, "sweep-report",
+        "a sweep's table (mean ± 95%% CI over seeds of success rate and insertion time) "
+        "and learning curves with seed bands; no Ray needed",
+        "Reads the run directories of a sweep's --out directory; writes a Markdown table and\n"
+        "the figures.")
     report.add_argument("sweep_dir", metavar="DIR", help="the sweep's --out directory")
-    report.add_argument("--out", default=None, help="output directory (default DIR/report)")
+    report.add_argument("--out", default=None, help="output directory (default: DIR/report)")
     report.add_argument("--no-baselines", action="store_true",
                         help="leave the baselines' rows out")
     report.set_defaults(func=_sweep_report)
 
-    bench = sub.add_parser(
-        "bench", help="tick cost against bare physics, controller breakdown, env throughput")
+    bench = _command(
+        sub, "bench", "tick cost against bare physics, controller breakdown, env throughput",
+        "Times the 1 kHz tick against bare MuJoCo physics on the default scene, in this\n"
+        "process (docs/benchmark.md); run it on an idle machine.")
     bench.add_argument("--out", default=None, help="write the figures as JSON")
     bench.add_argument("--quick", action="store_true", help="short measurements (noisy)")
     bench.set_defaults(func=_bench)
 
-    curves = sub.add_parser(
-        "curves", help="learning curves (success rate, return vs agent steps) of training runs")
+    curves = _command(
+        sub, "curves",
+        "learning curves (success rate, return vs agent steps) of training runs",
+        "Training episodes from each run's Monitor files (a rolling mean) and the held-out\n"
+        "evaluations from its eval/evaluations.npz, one line per run.")
     from pih_gym.training.curves import add_arguments as add_curves_arguments
 
     add_curves_arguments(curves)
     curves.set_defaults(func=_curves)
 
-    soak = sub.add_parser(
-        "soak", help="many random-action episodes, both pegs, all action modes: crashes, NaN, "
-                     "divergences, memory growth")
+    soak = _command(
+        sub, "soak",
+        "many random-action episodes, both pegs, all action modes: crashes, NaN, "
+        "divergences, memory growth",
+        "Episodes are short on purpose (0.5 s, starting 0.5 mm above the surface): the soak\n"
+        "counts resets, contacts and extreme actions, not insertions. Exits 1 on a crash or a\n"
+        "NaN observation.")
     from pih_gym.soak import add_arguments as add_soak_arguments
 
     add_soak_arguments(soak)
     soak.set_defaults(func=_soak)
 
-    video = sub.add_parser(
-        "video", help="one episode to .mp4/.gif: the contact close-up beside its wrench, tilt, "
-                      "lateral error and K",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    video = _command(
+        sub, "video",
+        "one episode to .mp4/.gif: the contact close-up beside its wrench, tilt, lateral error "
+        "and K",
+        "Needs pih-gym[video] and an OpenGL backend (MUJOCO_GL=egl or osmesa when headless).")
     from pih_gym.video import add_arguments as add_video_arguments
 
     add_video_arguments(video)

@@ -8,7 +8,9 @@ The evaluation, the sweeps and training share these; this module imports none of
   :func:`run_on_ray_actors` to Ray actors of one CPU each; both yield the results in completion
   order.
 * ``torch`` gets one thread per worker (:func:`set_torch_threads`): DESIGN.md, two torch threads
-  on two cores slowed SB3's update 5–10×.
+  on two cores slowed SB3's update 5–10×, and one policy ``predict`` of the small MLPs costs
+  0.21 ms with one thread against 26 ms with torch's default. :func:`torch_threads_limited`
+  does the same for a block of this process and restores the count afterwards.
 * Ray is the optional ``sweep`` extra, imported only here and only when a sweep or a ``--ray``
   evaluation runs, so the rest of the package (and its tests) works without it. Without an
   address, :func:`ray_session` starts a private local instance limited to this machine's CPUs
@@ -29,6 +31,7 @@ from typing import Any, Protocol
 __all__ = [
     "INSTALL_HINT", "RayUnavailableError", "Worker", "cluster_cpus", "local_cpus", "ray_session",
     "require_ray", "run_in_processes", "run_on_ray_actors", "set_torch_threads",
+    "torch_threads_limited",
 ]
 
 INSTALL_HINT = "install 'pih-gym[sweep]' (pip install 'pih-gym[sweep]') to use Ray"
@@ -48,6 +51,20 @@ def set_torch_threads(threads: int) -> None:
     import torch
 
     torch.set_num_threads(threads)
+
+
+@contextmanager
+def torch_threads_limited(threads: int) -> Iterator[None]:
+    """``torch.set_num_threads(threads)`` for the duration of the block, then the thread count
+    it had before (``ValueError`` for fewer than 1)."""
+    import torch
+
+    before = torch.get_num_threads()
+    set_torch_threads(threads)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 def local_cpus() -> int:

@@ -43,6 +43,7 @@ from pih_gym.designs import (
     symmetric_stiffness,
 )
 from pih_gym.envs.config import PegInHoleConfig
+from pih_gym.execution import set_torch_threads
 
 __all__ = [
     "BASELINES", "DEFAULT_DELTA_SET_M", "POLICY_MODES", "SB3Policy", "StiffnessPolicy",
@@ -104,7 +105,14 @@ def baseline_policy(name: str, config: PegInHoleConfig, **design_kwargs: Any) ->
     design (``delta_set_m`` for ``analytic`` and ``symmetric``)."""
     if name not in BASELINES:
         raise ValueError(f"unknown baseline {name!r}; choose from {sorted(BASELINES)}")
-    return StiffnessPolicy(name, BASELINES[name](config, **design_kwargs), config)
+    stiffness = BASELINES[name](config, **design_kwargs)
+    try:
+        return StiffnessPolicy(name, stiffness, config)
+    except ValueError as exc:
+        mode = POLICY_MODES[name]
+        raise ValueError(f"{exc}; make the env with action_mode={mode!r} (gym.make(env_id, "
+                         f"action_mode={mode!r}), or gym.make(env_id, "
+                         f"**policy_env_kwargs({name!r})))") from exc
 
 
 class SB3Policy:
@@ -156,23 +164,37 @@ def policy_action_mode(name_or_path: str | Path) -> str | None:
     return policy_env_kwargs(name_or_path).get("action_mode")
 
 
-def load_policy(name_or_path: str | Path, env: Any, **design_kwargs: Any
-                ) -> StiffnessPolicy | SB3Policy:
+def load_policy(name_or_path: str | Path, env: Any, *, torch_threads: int | None = 1,
+                **design_kwargs: Any) -> StiffnessPolicy | SB3Policy:
     """A baseline by name for ``env`` (its ``unwrapped.config``), or the SB3 model at a path.
 
     For a model, ``vecnormalize.pkl`` in the same directory (SB3's ``VecNormalize.save``) is
-    loaded when present and normalises observations (statistics frozen). The model's action and
-    observation shapes must match the env's (``ValueError`` otherwise). Unknown names raise
-    ``ValueError``; a missing ``.zip`` raises ``FileNotFoundError``.
+    loaded when present and normalises observations (statistics frozen). The env must be made
+    with the model's keyword arguments, ``gym.make(env_id, **policy_env_kwargs(path))``: its
+    action and observation shapes must match the model's (``ValueError`` printing that call and
+    the action mode otherwise). Unknown names raise ``ValueError``; a missing ``.zip`` raises
+    ``FileNotFoundError``.
+
+    Loading a model **sets this process's torch thread count** to ``torch_threads``
+    (``torch.set_num_threads``, for every later torch call too): one thread makes a ``predict``
+    of these small MLPs ~100× faster than torch's default on a 2-core machine (0.21 ms against
+    26 ms). Pass None to leave torch's setting alone. Baselines use no torch.
     """
     if is_baseline(name_or_path):
         return baseline_policy(str(name_or_path), env.unwrapped.config, **design_kwargs)
     path = _model_path(name_or_path)
+    if torch_threads is not None:
+        set_torch_threads(torch_threads)
     model = load_model(path)
     for what in ("action_space", "observation_space"):
         ours, theirs = getattr(env, what).shape, getattr(model, what).shape
         if ours != theirs:
-            raise ValueError(f"model {str(path)!r} has {what} shape {theirs}, the env {ours} "
-                             f"(action mode / observation flags differ; see "
-                             f"{ENV_KWARGS_FILE})")
+            needed = read_env_kwargs(path)
+            mode = needed.get("action_mode", "the env's default")
+            raise ValueError(
+                f"model {str(path)!r} has {what} shape {theirs}, the env {ours}: make the env "
+                f"with the model's keyword arguments (action mode {mode!r}, observation "
+                f"flags; its {ENV_KWARGS_FILE}): gym.make(env_id, **policy_env_kwargs(path)) "
+                f"with pih_gym.policies.policy_env_kwargs, i.e. gym.make(env_id, "
+                f"action_mode={mode!r}, ...)")
     return SB3Policy(model, path.stem, load_vecnormalize(path))

@@ -193,22 +193,33 @@ def _bad_observation(env, obs: np.ndarray) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from pih_gym.cli import HelpFormatter
+
     parser = argparse.ArgumentParser(prog="python -m pih_gym.soak", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+                                     formatter_class=HelpFormatter)
     add_arguments(parser)
     return run(parser.parse_args(argv))
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--episodes", type=int, default=10_000)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--max-episode-s", type=float, default=0.5)
-    parser.add_argument("--start-height-m", type=float, default=0.0005)
+    parser.add_argument("--episodes", type=int, default=10_000,
+                        help="episodes in all, cycled over the 2 pegs x 4 action modes")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of the actions and of the first reset")
+    parser.add_argument("--max-episode-s", type=float, default=0.5,
+                        help="simulated seconds per episode: short on purpose (10 agent steps; "
+                             "the env's own default is 15 s), so 10,000 episodes fit in well "
+                             "under an hour")
+    parser.add_argument("--start-height-m", type=float, default=0.0005,
+                        help="start of the tip above the nominal surface [m] (the env's "
+                             "default: 0.002), so the peg lands after ~0.1 s")
     parser.add_argument("--approach-speed-m-s", type=float, default=0.005,
-                        help="speed of the vertical command; 0.04 drives the command to ΔL "
-                             "within the 0.5 s episode (hard impacts, large forces)")
-    parser.add_argument("--progress-every", type=int, default=500)
-    parser.add_argument("--out", type=Path, help="write the report as JSON here")
+                        help="speed of the vertical command [m/s]; 0.04 drives the command to "
+                             "ΔL within the 0.5 s episode (hard impacts, large forces)")
+    parser.add_argument("--progress-every", type=int, default=500,
+                        help="print a progress line every this many episodes")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="write the report as JSON here (default: print it only)")
 
 
 def run(args: argparse.Namespace) -> int:

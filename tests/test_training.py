@@ -310,11 +310,14 @@ def test_resume_continues_the_step_counter_and_the_replay_buffer(tmp_path, tiny_
     throughput = json.loads((run_dir / "throughput.json").read_text())
     assert [r["agent_steps"] for r in throughput["invocations"]] == [128, 96]
     assert (run_dir / "logs" / "run_2" / "progress.csv").is_file()
-    done = resume(run_dir, progress_bar=False, verbose=0)  # budget reached: nothing to do
-    assert done.num_timesteps == 224
+    with pytest.raises(ValueError, match=r"has finished: its newest checkpoint is at 224 agent "
+                                         r"steps.*--total-timesteps 448"):
+        resume(run_dir, progress_bar=False, verbose=0)  # budget reached: refused, says the fix
+    assert not (run_dir / "logs" / "run_3").exists()  # and nothing written
+    assert len(json.loads((run_dir / "command.json").read_text())["invocations"]) == 2
 
 
-def test_cli_trains_with_subprocess_envs_and_resumes(tmp_path, tiny_yaml):
+def test_cli_trains_with_subprocess_envs_and_resumes(tmp_path, tiny_yaml, capsys):
     run_dir = tmp_path / "ppo2"
     common = ["--algo", "ppo", "--env", V0, "--env-kwargs", "max_episode_s=0.5",
               "--hyperparams", str(tiny_yaml["ppo"])]
@@ -327,6 +330,14 @@ def test_cli_trains_with_subprocess_envs_and_resumes(tmp_path, tiny_yaml):
     assert load_trained(run_dir)[0].num_timesteps == 64
     assert main(["train", "--resume", str(run_dir), "--total-timesteps", "128", "--quiet"]) == 0
     assert load_trained(run_dir)[0].num_timesteps == 128  # 64 before + 64 new
+    capsys.readouterr()
+    for budget in ([], ["--total-timesteps", "128"]):  # a finished run: exit 2, the fix, no logs
+        with pytest.raises(SystemExit) as exit_info:
+            main(["train", "--resume", str(run_dir), *budget, "--quiet"])
+        assert exit_info.value.code == 2
+        assert "has finished" in (err := capsys.readouterr().err), err
+        assert "--total-timesteps 256" in err, err
+        assert sorted(p.name for p in (run_dir / "logs").iterdir()) == ["run_1", "run_2"]
     with pytest.raises(SystemExit) as exit_info:  # a new run refuses a non-empty directory
         main(["train", *common, "--quiet", "--out", str(run_dir)])
     assert exit_info.value.code == 2

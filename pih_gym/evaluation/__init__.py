@@ -21,7 +21,7 @@ One concern per module:
 
 from __future__ import annotations
 
-from pih_gym.evaluation.episode import check_policies, make_env, run_episode
+from pih_gym.evaluation.episode import check_policies, make_env, run_episode, trained_peg_mm
 from pih_gym.evaluation.grid import (
     CSV_COLUMNS,
     GRIDS,
@@ -34,6 +34,9 @@ from pih_gym.evaluation.grid import (
     policy_label,
 )
 from pih_gym.evaluation.report import (
+    OUTPUT_PATTERNS,
+    earlier_outputs,
+    prepare_output_dir,
     read_results_csv,
     summary_markdown,
     summary_tables,
@@ -48,9 +51,10 @@ from pih_gym.evaluation.running import (
 )
 
 __all__ = [
-    "BACKENDS", "CSV_COLUMNS", "DEFAULT_RECORD_LOCATION_MM", "GRIDS", "PEG_ENV_IDS",
-    "EpisodeResult", "EpisodeRunner", "EpisodeTask", "check_policies", "episode_seed",
-    "episode_tasks", "evaluate", "grid_locations", "make_env", "policy_label",
-    "read_results_csv", "run_episode", "summary_markdown", "summary_tables", "write_outputs",
+    "BACKENDS", "CSV_COLUMNS", "DEFAULT_RECORD_LOCATION_MM", "GRIDS", "OUTPUT_PATTERNS",
+    "PEG_ENV_IDS", "EpisodeResult", "EpisodeRunner", "EpisodeTask", "check_policies",
+    "earlier_outputs", "episode_seed", "episode_tasks", "evaluate", "grid_locations",
+    "make_env", "policy_label", "prepare_output_dir", "read_results_csv", "run_episode",
+    "summary_markdown", "summary_tables", "trained_peg_mm", "write_outputs",
     "write_results_csv",
 ]

@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from pih_gym.envs.registry import env_config, env_id_for_peg
+from pih_gym.envs.registry import PEG_ENV_IDS, env_config, env_id_for_peg
 
-__all__ = ["check_policies", "make_env", "run_episode"]
+__all__ = ["check_policies", "make_env", "run_episode", "trained_peg_mm"]
 
 
 def make_env(policy: str | Path, peg_mm: int, env_kwargs: dict[str, Any] | None = None,
@@ -35,20 +35,42 @@ def make_env(policy: str | Path, peg_mm: int, env_kwargs: dict[str, Any] | None 
     return gym.make(env_id, render_mode=render_mode, **kwargs)
 
 
+def trained_peg_mm(policy: str | Path) -> int | None:
+    """The peg [mm] a saved model was trained on: the env id in its ``model.json``
+    (:func:`pih_gym.artifacts.read_model_meta`); None for a baseline, a model without that
+    record, or an env id of no registered peg."""
+    from pih_gym.artifacts import model_file, read_model_meta
+    from pih_gym.policies import is_baseline
+
+    if is_baseline(policy):
+        return None
+    meta = read_model_meta(model_file(policy)) or {}
+    pegs = [peg for peg, env_id in PEG_ENV_IDS.items() if env_id == meta.get("env_id")]
+    return pegs[0] if pegs else None
+
 
 def check_policies(policies: Sequence[str | Path], pegs: Sequence[int],
-                    env_kwargs: dict[str, Any]) -> None:
-    """Fail before any episode runs: unknown names, missing files, bad env options, and
-    baselines their action mode cannot express."""
+                   env_kwargs: dict[str, Any], any_peg: bool = False) -> None:
+    """Fail before any episode runs: unknown names, missing files, bad env options, baselines
+    their action mode cannot express, and (unless ``any_peg``) a saved model on a peg other
+    than the one it was trained on (:func:`trained_peg_mm`)."""
     from pih_gym.policies import baseline_policy, is_baseline, policy_env_kwargs
 
     for policy in policies:
         kwargs = {**policy_env_kwargs(policy), **env_kwargs}
+        trained = trained_peg_mm(policy)
+        others = sorted({int(peg) for peg in pegs} - {trained})
+        if not any_peg and trained is not None and others:
+            raise ValueError(
+                f"model {str(policy)!r} was trained on the {trained} mm peg "
+                f"({PEG_ENV_IDS[trained]}, its model.json) but would run on the "
+                f"{', '.join(map(str, others))} mm peg too; give --peg {trained} "
+                f"(evaluate(..., pegs=[{trained}])), or --any-peg (any_peg=True) to evaluate it "
+                "on pegs it never saw on purpose")
         for peg in pegs:
             config = env_config(env_id_for_peg(peg), kwargs)
             if is_baseline(policy):
                 baseline_policy(str(policy), config)
-
 
 
 def _record(env: Any, info: dict[str, Any]) -> dict[str, Any]:

@@ -20,8 +20,41 @@ import numpy as np
 
 from pih_gym.evaluation.grid import CSV_COLUMNS, EpisodeResult
 
-__all__ = ["read_results_csv", "summary_markdown", "summary_tables", "write_outputs",
-           "write_results_csv"]
+__all__ = ["OUTPUT_PATTERNS", "earlier_outputs", "prepare_output_dir", "read_results_csv",
+           "summary_markdown", "summary_tables", "write_outputs", "write_results_csv"]
+
+OUTPUT_PATTERNS = ("results.csv", "summary.md", "command.json", "heatmaps.png", "heatmap_*.png",
+                   "episode_*.png", "episode_*.csv")
+"""The files an evaluation writes into its directory (``command.json``: ``pih-gym evaluate``)."""
+
+
+def earlier_outputs(out_dir: str | Path) -> list[Path]:
+    """The files of an earlier evaluation in ``out_dir`` (:data:`OUTPUT_PATTERNS`), sorted."""
+    out = Path(out_dir)
+    if not out.is_dir():
+        return []
+    return sorted({path for pattern in OUTPUT_PATTERNS for path in out.glob(pattern)
+                   if path.is_file()})
+
+
+def prepare_output_dir(out_dir: str | Path, overwrite: bool = False) -> Path:
+    """``out_dir`` created, holding no earlier evaluation: with ``overwrite`` its files
+    (:func:`earlier_outputs`) are deleted — so no heat map or episode of a policy of the
+    earlier run survives beside the new results —, without it they raise ``ValueError``
+    naming them and the fix. Other files are left alone."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"output directory {str(out)!r} is a file")
+    earlier = earlier_outputs(out)
+    if earlier and not overwrite:
+        names = ", ".join(p.name for p in earlier[:6]) + (", …" if len(earlier) > 6 else "")
+        raise ValueError(f"{str(out)!r} holds an earlier evaluation ({names}); choose another "
+                         "--out, or give --overwrite (write_outputs(..., overwrite=True)) to "
+                         "replace its files")
+    for path in earlier:
+        path.unlink()
+    out.mkdir(parents=True, exist_ok=True)
+    return out
 
 
 def _file_label(label: str) -> str:
@@ -169,13 +202,13 @@ def _trace_csv(trace: dict[str, np.ndarray], path: Path) -> None:
 
 
 def write_outputs(results: Sequence[EpisodeResult], out_dir: str | Path,
-                  title: str = "Evaluation") -> dict[str, Path]:
+                  title: str = "Evaluation", overwrite: bool = False) -> dict[str, Path]:
     """Write ``results.csv``, ``summary.md``, heat maps and the recorded episodes into
-    ``out_dir`` (created); returns name → path."""
+    ``out_dir`` (created); returns name → path. A directory holding an earlier evaluation is
+    refused, or with ``overwrite`` cleaned of its files first (:func:`prepare_output_dir`)."""
     from pih_gym.plots import plot_episode, plot_success_heatmap, plot_success_overview
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = prepare_output_dir(out_dir, overwrite)
     paths = {"results": write_results_csv(results, out / "results.csv")}
     summary = out / "summary.md"
     summary.write_text(summary_markdown(results, title))

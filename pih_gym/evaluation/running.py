@@ -8,6 +8,7 @@ own envs and policies (:class:`EpisodeRunner`) from the same episode tasks.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 import sys
@@ -37,10 +38,14 @@ DEFAULT_RECORD_LOCATION_MM = (-5.0, -5.0)
 
 class EpisodeRunner:
     """Envs and policies of one process, built on first use and kept for later tasks (the
-    worker of :func:`pih_gym.execution.run_in_processes` and ``run_on_ray_actors``)."""
+    worker of :func:`pih_gym.execution.run_in_processes` and ``run_on_ray_actors``).
 
-    def __init__(self, env_kwargs: dict[str, Any]) -> None:
+    ``torch_threads`` goes to :func:`pih_gym.policies.load_policy`: loading a saved model sets
+    this process's torch thread count to it (None: unchanged)."""
+
+    def __init__(self, env_kwargs: dict[str, Any], torch_threads: int | None = 1) -> None:
         self.env_kwargs = env_kwargs
+        self.torch_threads = torch_threads
         self._cache: dict[tuple[str, int], tuple[Any, Any]] = {}
 
     def run(self, task: EpisodeTask) -> EpisodeResult:
@@ -49,7 +54,8 @@ class EpisodeRunner:
         key = (task.policy, task.peg_mm)
         if key not in self._cache:
             env = make_env(task.policy, task.peg_mm, self.env_kwargs)
-            self._cache[key] = (env, load_policy(task.policy, env))
+            self._cache[key] = (env, load_policy(task.policy, env,
+                                                 torch_threads=self.torch_threads))
         env, policy = self._cache[key]
         fields, trace = run_episode(env, policy, task.offset_mm, task.seed, task.record)
         return EpisodeResult(policy_label(task.policy), task.peg_mm, task.offset_mm[0],
@@ -115,6 +121,8 @@ def evaluate(
     record_location: tuple[float, float] | None = DEFAULT_RECORD_LOCATION_MM,
     backend: str = "processes",
     ray_address: str | None = None,
+    any_peg: bool = False,
+    torch_threads: int | None = 1,
 ) -> list[EpisodeResult]:
     """Run every policy on every peg at every location of the grid, ``trials`` times.
 
@@ -139,10 +147,16 @@ def evaluate(
             (:func:`pih_gym.execution.ray_session`; needs ``pih-gym[sweep]``). Model files
             must exist at the same path on every node.
         ray_address: an existing Ray cluster (``HEAD:6379``); None: a local instance.
+        any_peg: run saved models on pegs other than the one they were trained on (their
+            ``model.json``); without it that raises ``ValueError`` naming the trained peg.
+        torch_threads: torch threads while saved models run in this process (``workers=1``):
+            set for the evaluation and restored afterwards (one thread: ~0.2 ms per
+            ``predict`` of the small MLPs, against ~26 ms with torch's default on 2 cores).
+            Worker processes and Ray actors always run one thread. None: leave torch's count.
 
     Returns the results ordered by policy, peg, location index, trial.
     """
-    from pih_gym.execution import run_in_processes, run_on_ray_actors
+    from pih_gym.execution import run_in_processes, run_on_ray_actors, torch_threads_limited
     from pih_gym.policies import is_baseline
 
     if isinstance(policies, (str, Path)):
@@ -170,7 +184,7 @@ def evaluate(
     if len(set(labels)) != len(labels):
         raise ValueError(f"policy names must be distinct, got {labels}")
     env_kwargs = dict(env_kwargs or {})
-    check_policies(policies, pegs, env_kwargs)
+    check_policies(policies, pegs, env_kwargs, any_peg=any_peg)
 
     recorded = None
     if record_location is not None:
@@ -181,13 +195,15 @@ def evaluate(
     bar = _Progress(len(tasks), progress)
     single_thread_torch = any(not is_baseline(p) for p in policies)
     if backend == "processes" and workers == 1:
-        runner = EpisodeRunner(env_kwargs)
+        limit = single_thread_torch and torch_threads is not None
+        runner = EpisodeRunner(env_kwargs, torch_threads=torch_threads)
         try:
-            results = [bar.update(runner.run(task)) for task in tasks]
+            with torch_threads_limited(torch_threads) if limit else contextlib.nullcontext():
+                results = [bar.update(runner.run(task)) for task in tasks]
         finally:
             runner.close()
     else:
-        make_runner = functools.partial(EpisodeRunner, env_kwargs)
+        make_runner = functools.partial(EpisodeRunner, env_kwargs, torch_threads=torch_threads)
         if backend == "ray":
             done = run_on_ray_actors(make_runner, tasks, workers, ray_address,
                                      single_thread_torch=single_thread_torch)

@@ -166,9 +166,13 @@ def parse_runs(items: Sequence[str]) -> dict[str, str]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("runs", nargs="+", help="run directories, optionally LABEL=DIR")
-    parser.add_argument("--out", type=Path, required=True, help="PNG to write")
-    parser.add_argument("--window", type=int, default=50, help="episodes in the rolling mean")
+    parser.add_argument("runs", nargs="+", metavar="[LABEL=]RUN_DIR",
+                        help="training run directories (pih-gym train --out), each optionally "
+                             "labelled in the legend as LABEL=RUN_DIR (default label: the "
+                             "directory's name)")
+    parser.add_argument("--out", type=Path, required=True, help="the PNG to write")
+    parser.add_argument("--window", type=int, default=50,
+                        help="training episodes in the rolling mean of success rate and return")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -178,8 +182,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from pih_gym.cli import HelpFormatter
+
     parser = argparse.ArgumentParser(prog="python -m pih_gym.training.curves",
-                                     description="Plot learning curves of training runs.")
+                                     description="Plot learning curves of training runs.",
+                                     formatter_class=HelpFormatter)
     add_arguments(parser)
     return run(parser.parse_args(argv))
 

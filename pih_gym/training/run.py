@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from pih_gym.artifacts import MODEL_META_FILE, load_model, load_vecnormalize, model_file
+from pih_gym.artifacts import read_model_meta as read_model_json
 from pih_gym.execution import set_torch_threads
 from pih_gym.training.checkpoints import (
     Checkpoint,
@@ -128,7 +129,9 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
           argv: Sequence[str] | None = None, progress_bar: bool | None = None,
           verbose: int = 1) -> TrainResult:
     """Train ``config`` into ``run_dir`` (new, or empty), or continue it (``resume=True``: from
-    the newest complete checkpoint, timestep counter intact, until ``config.total_timesteps``).
+    the newest complete checkpoint, timestep counter intact, until ``config.total_timesteps``;
+    a run whose checkpoint has reached that budget raises ``ValueError`` before anything is
+    written — raise the budget to train on).
 
     ``progress_bar``: SB3's bar (None: when tqdm and rich import and ``verbose``).
     """
@@ -160,6 +163,12 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
             raise FileNotFoundError(f"no complete checkpoint in {run_dir / 'checkpoints'}")
         interface_mismatch(checkpoint.meta.get("interface", {}), config.interface(),
                            f"checkpoint {str(checkpoint.path)!r}")
+        if checkpoint.step >= config.total_timesteps:  # nothing to train: say so, write nothing
+            raise ValueError(
+                f"run {str(run_dir)!r} has finished: its newest checkpoint is at "
+                f"{checkpoint.step} agent steps, its budget total_timesteps="
+                f"{config.total_timesteps}; to train on, give a larger budget, e.g. "
+                f"--resume {run_dir} --total-timesteps {2 * checkpoint.step}")
         start_timesteps = checkpoint.step
     else:
         if run_dir.exists() and any(run_dir.iterdir()):
@@ -416,9 +425,10 @@ def resume(run_dir: str | Path, total_timesteps: int | None = None, **kwargs: An
 
 # ----------------------------------------------------------------------------- loading
 def read_model_meta(model_path: str | Path) -> dict[str, Any] | None:
-    """``model.json`` beside a saved model (final, best or checkpoint), or None."""
+    """``model.json`` beside a saved model (final, best or checkpoint; else the checkpoint's
+    record), or None."""
     path = Path(model_path)
-    meta = _read_json(path.parent / MODEL_META_FILE, None)
+    meta = read_model_json(path)
     if meta is None:
         checkpoint = read_checkpoint(path.parent)
         meta = checkpoint.meta if checkpoint is not None else None
