@@ -202,6 +202,16 @@ def _command(sub: Any, name: str, summary: str, description: str) -> argparse.Ar
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``pih-gym`` parser, one sub-parser per sub-command."""
+    return _build()[0]
+
+
+def command_parsers() -> dict[str, argparse.ArgumentParser]:
+    """Sub-command name → its parser (e.g. to check every ``--help``)."""
+    return dict(_build()[1].choices)
+
+
+def _build() -> tuple[argparse.ArgumentParser, Any]:
     parser = argparse.ArgumentParser(prog="pih-gym", description=__doc__,
                                      formatter_class=HelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -372,7 +382,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_video_arguments(video)
     video.set_defaults(func=_video)
-    return parser
+    return parser, sub
 
 
 def _curves(args: argparse.Namespace) -> int:

@@ -6,6 +6,7 @@ import csv
 import json
 import math
 import re
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -351,3 +352,131 @@ def test_trained_models_are_labelled_by_their_run_directory():
     assert policy_label("runs/sac/best/best_model.zip") == "best"
     assert policy_label("policies/my_policy.zip") == "my_policy"
     assert policy_label("analytic") == "analytic"
+
+
+# ----------------------------------------------------------------------------- a newcomer's errors
+PRETRAINED_PPO = Path(__file__).resolve().parents[1] / "training" / "pretrained" / "ppo_paper_20mm"
+
+
+def test_a_model_on_the_wrong_env_prints_the_gym_make_call_that_fits():
+    from pih_gym.policies import policy_env_kwargs
+
+    env = gym.make("pih_gym/PegInHole-v0", **SHORT)  # offdiag: 15 actions, the model has 2
+    with pytest.raises(ValueError) as error:
+        load_policy(PRETRAINED_PPO, env)
+    message = str(error.value)
+    assert "action_space shape (2,), the env (15,)" in message
+    assert "gym.make(env_id, **policy_env_kwargs(path))" in message
+    assert "action_mode='paper'" in message
+    right = gym.make("pih_gym/PegInHole-v0", **SHORT, **policy_env_kwargs(PRETRAINED_PPO))
+    assert isinstance(load_policy(PRETRAINED_PPO, right), SB3Policy)  # the printed fix works
+    env.close()
+    right.close()
+
+
+def test_a_baseline_on_the_wrong_action_mode_prints_the_mode_it_needs():
+    env = gym.make("pih_gym/PegInHole-v0", **SHORT)
+    with pytest.raises(ValueError) as error:
+        load_policy("rcc", env)
+    assert "action_mode='offdiag+diag'" in str(error.value)
+    assert "policy_env_kwargs('rcc')" in str(error.value)
+    fixed = gym.make("pih_gym/PegInHole-v0", action_mode="offdiag+diag", **SHORT)
+    assert isinstance(load_policy("rcc", fixed), StiffnessPolicy)
+    env.close()
+    fixed.close()
+
+
+@pytest.mark.parametrize("name", ["analytic", "rcc"])
+def test_sb3_evaluate_policy_gives_the_returns_of_our_own_episode_loop(name):
+    """What the README says: a baseline works with SB3's ``evaluate_policy`` — the return and
+    length it reports are those of the same seeded episode run by hand."""
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from pih_gym.policies import policy_env_kwargs
+
+    def make():
+        return gym.make("pih_gym/PegInHole-v0", max_episode_s=0.25, **policy_env_kwargs(name))
+
+    venv = DummyVecEnv([lambda: Monitor(make())])
+    venv.seed(7)
+    policy = load_policy(name, venv.envs[0])
+    rewards, lengths = evaluate_policy(policy, venv, n_eval_episodes=1,
+                                       return_episode_rewards=True)
+    env = make()
+    obs, _ = env.reset(seed=7)
+    total, steps, done = 0.0, 0, False
+    while not done:
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        total, steps, done = total + reward, steps + 1, terminated or truncated
+    assert lengths == [steps] == [5]
+    assert rewards[0] == pytest.approx(total, abs=1e-6)  # Monitor rounds to 6 digits
+    venv.close()
+    env.close()
+
+
+# ----------------------------------------------------------------------------- torch threads
+def test_the_serial_evaluation_predicts_with_one_torch_thread_and_restores_the_count(
+        monkeypatch):
+    """One torch thread in the serial evaluation path (a ``predict`` of the small MLPs costs
+    ~0.2 ms with one, ~26 ms with torch's default on 2 cores); the caller's count is back
+    afterwards, and ``torch_threads=None`` leaves it alone."""
+    import torch
+
+    seen = []
+    original = SB3Policy.predict
+
+    def predict(self, *args, **kwargs):
+        seen.append(torch.get_num_threads())
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(SB3Policy, "predict", predict)
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        common = {"pegs": (20,), "locations": [(0.0, 0.0)], "trials": 1,
+                  "env_kwargs": {"max_episode_s": 0.1}, "progress": False,
+                  "record_location": None}
+        evaluate([PRETRAINED_PPO], **common)
+        assert seen == [1, 1]  # 2 agent steps
+        assert torch.get_num_threads() == 2
+        seen.clear()
+        evaluate([PRETRAINED_PPO], torch_threads=None, **common)
+        assert seen == [2, 2]
+    finally:
+        torch.set_num_threads(before)
+
+
+def test_load_policy_sets_one_torch_thread_for_a_model_unless_told_otherwise():
+    import torch
+
+    from pih_gym.policies import policy_env_kwargs
+
+    before = torch.get_num_threads()
+    env = gym.make("pih_gym/PegInHole-v0", **SHORT, **policy_env_kwargs(PRETRAINED_PPO))
+    try:
+        torch.set_num_threads(2)
+        load_policy(PRETRAINED_PPO, env, torch_threads=None)
+        assert torch.get_num_threads() == 2
+        load_policy(PRETRAINED_PPO, env)
+        assert torch.get_num_threads() == 1
+        load_policy("analytic", gym.make("pih_gym/PegInHole-v0", **SHORT))  # no torch at all
+        assert torch.get_num_threads() == 1
+    finally:
+        torch.set_num_threads(before)
+        env.close()
+
+
+# ----------------------------------------------------------------------------- saved model's peg
+def test_evaluate_refuses_a_model_on_a_peg_it_was_not_trained_on():
+    with pytest.raises(ValueError) as error:
+        evaluate([PRETRAINED_PPO, "analytic"], pegs=(20, 30), progress=False)
+    message = str(error.value)
+    assert "trained on the 20 mm peg" in message and "30 mm" in message
+    assert "--peg 20" in message and "--any-peg" in message
+    results = evaluate([PRETRAINED_PPO], pegs=(30,), locations=[(0.0, 0.0)], trials=1,
+                       env_kwargs={"max_episode_s": 0.1}, progress=False,
+                       record_location=None, any_peg=True)  # on purpose
+    assert [r.peg_mm for r in results] == [30]
