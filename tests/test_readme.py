@@ -2,7 +2,9 @@
 
 The blocks are read from ``README.md`` itself (not copied here):
 
-* every ```` ```python ```` block runs as written, in a fresh interpreter, without an exception;
+* every ```` ```python ```` block runs as written, in a fresh interpreter started in the clone's
+  root (where a reader runs it: ``training/pretrained/…`` paths resolve), without an exception,
+  and when the text after it says "It prints `…`", it prints that;
 * every ``pih-gym …`` command in a ```` ```bash ```` block, and every inline ``pih-gym …`` /
   ``python -m pih_gym.…`` command, is parsed by the real CLI parser (running them all would
   take hours: training, 270-episode evaluations), so a renamed option or sub-command fails here.
@@ -26,10 +28,23 @@ README = ROOT / "README.md"
 _BLOCK = re.compile(r"^```(\w+)\n(.*?)^```", re.MULTILINE | re.DOTALL)
 
 
+_PRINTS = re.compile(r"\s*It prints `([^`]+)`")
+
+
 def _blocks(language: str) -> list[tuple[int, str]]:
     text = README.read_text()
     return [(text.count("\n", 0, m.start()) + 1, m.group(2)) for m in _BLOCK.finditer(text)
             if m.group(1) == language]
+
+
+def _promised_output(line_no: int) -> str | None:
+    """What the README says the block at ``line_no`` prints ("It prints `…`" right after it)."""
+    text = README.read_text()
+    for m in _BLOCK.finditer(text):
+        if text.count("\n", 0, m.start()) + 1 == line_no:
+            said = _PRINTS.match(text, m.end())
+            return " ".join(said.group(1).split()) if said else None
+    return None
 
 
 def _shell_commands() -> list[tuple[int, str]]:
@@ -64,12 +79,24 @@ def test_readme_has_blocks_to_check():
 
 @pytest.mark.parametrize("line_no, source", _blocks("python"),
                          ids=lambda v: f"line{v}" if isinstance(v, int) else None)
-def test_python_block_runs(line_no, source, tmp_path):
+def test_python_block_runs(line_no, source):
     env = {**os.environ, "PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1"}
-    result = subprocess.run([sys.executable, "-c", source], cwd=tmp_path, env=env,
+    result = subprocess.run([sys.executable, "-c", source], cwd=ROOT, env=env,
                             capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, (f"README.md block at line {line_no} failed:\n"
                                     f"{result.stderr[-3000:]}")
+    promised = _promised_output(line_no)
+    if promised is not None:
+        assert promised in " ".join(result.stdout.split()), (
+            f"README.md block at line {line_no} says it prints `{promised}`; it printed:\n"
+            f"{result.stdout}")
+
+
+def test_the_first_example_shows_an_insertion():
+    """The first thing a newcomer runs shows the design working, and says so."""
+    line_no, _ = _blocks("python")[0]
+    promised = _promised_output(line_no)
+    assert promised is not None and promised.startswith("inserted after"), promised
 
 
 @pytest.mark.parametrize("line_no, command", _shell_commands() + [
@@ -91,3 +118,24 @@ def test_python_module_commands_exist(line_no, command):
 
     assert importlib.util.find_spec(module) is not None, (
         f"README.md line {line_no}: `{command}` names a module that does not exist")
+
+
+def _readme_sub_commands() -> list[str]:
+    return sorted({shlex.split(command)[1] for _, command in _shell_commands() +
+                   _inline_commands() if command.startswith("pih-gym ")})
+
+
+def test_readme_names_sub_commands():
+    assert {"evaluate", "train", "soak", "curves"} <= set(_readme_sub_commands())
+
+
+@pytest.mark.parametrize("sub", _readme_sub_commands())
+def test_help_of_every_sub_command_of_the_readme_runs(sub):
+    """The cheap shell commands run for real: ``pih-gym SUB --help`` in a fresh interpreter
+    (the imports a sub-command makes to build its options)."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    result = subprocess.run([sys.executable, "-m", "pih_gym.cli", sub, "--help"], cwd=ROOT,
+                            env=env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.startswith(f"usage: pih-gym {sub}"), result.stdout[:200]
+    assert "(default: " in result.stdout or sub in ("sweep-report", "bench"), result.stdout
