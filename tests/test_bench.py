@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from pih_gym.bench import format_table, main, run_benchmark
 
 
+@pytest.mark.slow  # times the tick for ~20 s
 def test_quick_benchmark_reports_every_figure(tmp_path):
     result = run_benchmark(quick=True)
     for key in ("bare_physics_us_per_tick", "tick_us", "ratio"):

@@ -110,6 +110,7 @@ def _analytic_edge_moment(scene: SceneConfig, towards_hole: np.ndarray, offset_m
 @pytest.mark.parametrize("peg", sorted(PEGS))
 @pytest.mark.parametrize("offset_mm", [5.0, 7.0])
 @pytest.mark.parametrize("direction_deg", [0, 45, 90, 135, 180, 200, 270, 315])
+@pytest.mark.slow  # 32 contact simulations
 def test_edge_moment_matches_centre_of_pressure(peg, offset_mm, direction_deg):
     """Peg held flat, off the hole axis: the moment about the tip has the sign that points to
     the hole and the analytic magnitude within 20 %."""

@@ -504,6 +504,7 @@ def _lateral_errors(env, action, offset_m):
 
 
 @pytest.mark.parametrize("location", [_mechanism_case(loc) for loc in GRID])
+@pytest.mark.slow  # 8 long episodes
 def test_analytic_cross_terms_move_the_peg_toward_the_hole(location):
     """Paper Sec. II-C: the off-diagonal k_{x r_y}, k_{y r_x} turn the contact moment of a peg
     resting off the hole into a displacement toward it; with zero off-diagonals the peg stays.

@@ -12,6 +12,8 @@ from pih_gym.experiments.induction import CSV_COLUMNS, InductionConfig
 
 K_YY = 500.0
 
+pytestmark = pytest.mark.slow  # every test reads one ~10 s run of the experiment
+
 
 @pytest.fixture(scope="module")
 def induction(tmp_path_factory):

@@ -96,6 +96,7 @@ def _digest_in_subprocess(seed: int, mode: str) -> str:
     return out.stdout.strip().splitlines()[-1]
 
 
+@pytest.mark.slow  # fresh interpreters
 def test_same_seed_is_bitwise_identical_across_processes():
     """Two fresh interpreters and this one replay a seeded episode byte for byte (observations,
     rewards, hole offset); another seed differs."""
@@ -143,6 +144,7 @@ def _single_env_rollout(seed: int, actions: np.ndarray) -> tuple[np.ndarray, np.
     return np.array(obs), np.array(rewards)
 
 
+@pytest.mark.slow  # spawned workers
 def test_spawned_subproc_vec_env_matches_single_envs_bitwise():
     """SB3's SubprocVecEnv with the ``spawn`` start method (the env factory and the envs are
     pickled into fresh interpreters) gives the same observations and rewards as single envs."""
@@ -168,6 +170,7 @@ def test_spawned_subproc_vec_env_matches_single_envs_bitwise():
         np.testing.assert_array_equal(rewards[:, i], single_rewards)
 
 
+@pytest.mark.slow  # spawned workers
 def test_async_vector_env_with_spawn_matches_single_envs_bitwise():
     actions = np.random.default_rng(1).uniform(-1, 1, (6, 2, 15)).astype(np.float32)
     venv = gym.vector.AsyncVectorEnv([lambda: gym.make(SPAWN_ID, **SHORT)] * 2, context="spawn")
@@ -188,6 +191,7 @@ def test_async_vector_env_with_spawn_matches_single_envs_bitwise():
 
 
 # ----------------------------------------------------------------------------- soak
+@pytest.mark.slow  # 200 episodes
 def test_short_soak_crashes_nothing_and_leaks_nothing():
     """The soak script's short form: 200 random-action episodes over both pegs and all four
     action modes (a quarter of them at corners of the action box). Long form: README."""

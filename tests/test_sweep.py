@@ -246,6 +246,7 @@ TINY_SWEEP = """
 """
 
 
+@pytest.mark.slow  # a real Ray Tune sweep
 def test_local_sweep_runs_reports_and_resumes_only_the_unfinished(tmp_path, capsys):
     pytest.importorskip("ray")
     out = tmp_path / "sweep"
@@ -308,6 +309,7 @@ def test_local_sweep_runs_reports_and_resumes_only_the_unfinished(tmp_path, caps
     assert "Not in the table (2 trials not finished)" in report
 
 
+@pytest.mark.slow  # starts Ray
 def test_ray_evaluation_gives_the_serial_rows():
     pytest.importorskip("ray")
     kwargs = {"max_episode_s": 0.5, "sensor.force_noise_std_n": 0.5, "torque_noise_std_nm": 0.01}

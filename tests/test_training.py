@@ -1,5 +1,6 @@
-"""Training infrastructure (fast): YAML hyperparameters, PPO/SAC runs on the real env with short
-episodes, saving and loading, VecNormalize, --resume, atomic checkpoints under SIGKILL."""
+"""Training infrastructure: YAML hyperparameters, PPO/SAC runs on the real env with short
+episodes, saving and loading, VecNormalize, --resume, atomic checkpoints under SIGKILL. The tests
+that train (tiny runs, seconds each) are marked ``slow``."""
 
 from __future__ import annotations
 
@@ -169,6 +170,7 @@ def test_hyperparams_become_sb3_objects_and_cli_overrides_win(tiny_yaml):
         resolve_config("ppo", V0, hyperparams_file=tiny_yaml["ppo"], env_kwargs={"bogus": 1})
 
 
+@pytest.mark.slow  # trains
 def test_config_yml_round_trips(ppo_run):
     config, result = ppo_run
     loaded = TrainConfig.load(result.run_dir)
@@ -212,6 +214,7 @@ def test_env_factory_sets_one_torch_thread_and_monitors_success():
 
 # ----------------------------------------------------------------------------- PPO and SAC
 @pytest.mark.parametrize("run", ["ppo_run", "sac_run"])
+@pytest.mark.slow  # trains
 def test_learns_saves_and_the_final_model_loads_and_predicts(run, request):
     config, result = request.getfixturevalue(run)
     run_dir = result.run_dir
@@ -252,6 +255,7 @@ def test_learns_saves_and_the_final_model_loads_and_predicts(run, request):
     env.close()
 
 
+@pytest.mark.slow  # trains
 def test_sac_checkpoints_carry_the_replay_buffer(sac_run):
     from stable_baselines3.common.save_util import load_from_pkl
 
@@ -287,6 +291,7 @@ def test_vecnormalize_statistics_round_trip(tmp_path):
 
 
 # ----------------------------------------------------------------------------- resume
+@pytest.mark.slow  # trains
 def test_resume_continues_the_step_counter_and_the_replay_buffer(tmp_path, tiny_yaml):
     from stable_baselines3.common.save_util import load_from_pkl
 
@@ -317,6 +322,7 @@ def test_resume_continues_the_step_counter_and_the_replay_buffer(tmp_path, tiny_
     assert len(json.loads((run_dir / "command.json").read_text())["invocations"]) == 2
 
 
+@pytest.mark.slow  # trains
 def test_cli_trains_with_subprocess_envs_and_resumes(tmp_path, tiny_yaml, capsys):
     run_dir = tmp_path / "ppo2"
     common = ["--algo", "ppo", "--env", V0, "--env-kwargs", "max_episode_s=0.5",
@@ -343,6 +349,7 @@ def test_cli_trains_with_subprocess_envs_and_resumes(tmp_path, tiny_yaml, capsys
     assert exit_info.value.code == 2
 
 
+@pytest.mark.slow  # trains
 def test_resume_refuses_a_changed_config(ppo_run):
     _, result = ppo_run
     run_dir = result.run_dir
@@ -365,6 +372,7 @@ def test_resume_refuses_a_changed_config(ppo_run):
             changed.checkpoint_freq) == (512, 512, 0, 32)
 
 
+@pytest.mark.slow  # trains
 def test_loading_for_another_action_mode_or_env_id_names_both(ppo_run):
     _, result = ppo_run
     with pytest.raises(ValueError, match=r"action_mode='offdiag'.*action_mode='paper'"):
@@ -379,6 +387,7 @@ def test_loading_for_another_action_mode_or_env_id_names_both(ppo_run):
         load_trained(newest.model_path, V0, {"action_mode": "paper"})
 
 
+@pytest.mark.slow  # trains
 def test_trained_model_runs_in_the_evaluation(ppo_run):
     from pih_gym.evaluation import evaluate
 
@@ -476,6 +485,7 @@ WRITER = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow  # trains
 def test_sigkill_during_checkpoint_writes_never_breaks_the_newest_checkpoint(tmp_path):
     from stable_baselines3.common.save_util import load_from_pkl
 
@@ -511,6 +521,7 @@ def test_sigkill_during_checkpoint_writes_never_breaks_the_newest_checkpoint(tmp
         assert (root / ckpt.LATEST_FILE).read_text().strip().startswith("step_")
 
 
+@pytest.mark.slow  # trains
 def test_a_training_run_killed_at_a_random_moment_resumes_losing_at_most_a_checkpoint(
         tmp_path, tiny_yaml):
     """SIGKILL a real ``pih-gym train`` (SAC, checkpoints every 40 steps) at a random moment
@@ -564,6 +575,7 @@ def test_a_training_run_killed_at_a_random_moment_resumes_losing_at_most_a_check
 
 
 # ----------------------------------------------------------------------------- curves
+@pytest.mark.slow  # trains
 def test_learning_curves_of_a_run(ppo_run, tmp_path):
     from pih_gym.training.curves import load_curves, parse_runs, plot_curves, rolling_mean
 

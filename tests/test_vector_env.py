@@ -103,6 +103,7 @@ def test_step_before_reset_and_bad_action_shape_raise():
         batch.step(np.zeros((3, 15), np.float32))
 
 
+@pytest.mark.slow  # trains
 def test_sb3_adapter_same_step_autoreset_and_a_short_ppo_learn():
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_checker import check_env  # noqa: F401

@@ -13,6 +13,7 @@ imageio = pytest.importorskip("imageio.v3")
 
 
 @pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+@pytest.mark.slow  # renders and encodes
 def test_episode_video_has_a_frame_per_agent_step_pair(tmp_path, suffix):
     if suffix == ".mp4" and importlib.util.find_spec("imageio_ffmpeg") is None:
         pytest.skip("the video extra (imageio-ffmpeg) is not installed")
