@@ -45,13 +45,13 @@ def parse_env_kwargs(items: Sequence[str] | None) -> dict[str, Any]:
 
 def _evaluate(args: argparse.Namespace) -> int:
     import pih_gym
-    from pih_gym.evaluation import evaluate, prepare_output_dir, summary_tables, write_outputs
+    from pih_gym.evaluation import check_output_dir, evaluate, summary_tables, write_outputs
 
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     out = Path(args.out)
     if args.address is not None and not args.ray:
         raise ValueError(f"--address {args.address} needs --ray")
-    prepare_output_dir(out, overwrite=args.overwrite)  # before any episode runs
+    check_output_dir(out, overwrite=args.overwrite)  # refused before any episode runs
     backend = "ray" if args.ray else "processes"
     workers = args.workers if args.workers is not None else (0 if args.ray else 1)
     results = evaluate(args.policy, pegs=args.peg, grid=args.grid, trials=args.trials,
@@ -59,7 +59,8 @@ def _evaluate(args: argparse.Namespace) -> int:
                        progress=not args.quiet, backend=backend, ray_address=args.address,
                        any_peg=args.any_peg)
     paths = write_outputs(results, out, title=f"Evaluation on the {args.grid} grid, "
-                                              f"{args.trials} trials per location")
+                                              f"{args.trials} trials per location",
+                          overwrite=args.overwrite)  # deletes the earlier evaluation's files
     command = {
         "argv": sys.argv,
         "version": pih_gym.__version__,

@@ -81,4 +81,14 @@ def test_evaluate_refuses_a_saved_model_on_a_peg_it_never_saw(tmp_path, capsys):
     assert exit_info.value.code == 2
     err = capsys.readouterr().err
     assert "trained on the 20 mm peg" in err and "--peg 20" in err and "--any-peg" in err, err
-    assert not (tmp_path / "a" / "results.csv").exists()
+    assert not (tmp_path / "a").exists()  # a refused command leaves nothing behind
+
+
+def test_a_refused_overwrite_run_keeps_the_earlier_evaluation(tmp_path, capsys):
+    out = tmp_path / "eval"
+    assert main(["evaluate", "--policy", "rcc", "--peg", "20", *FAST, "--out", str(out)]) == 0
+    before = sorted(p.name for p in out.iterdir())
+    with pytest.raises(SystemExit):  # fails before any episode: nothing deleted yet
+        main(["evaluate", "--policy", str(PRETRAINED_PPO), *FAST, "--out", str(out),
+              "--overwrite"])
+    assert sorted(p.name for p in out.iterdir()) == before

@@ -35,6 +35,7 @@ from pih_gym.evaluation.grid import (
 )
 from pih_gym.evaluation.report import (
     OUTPUT_PATTERNS,
+    check_output_dir,
     earlier_outputs,
     prepare_output_dir,
     read_results_csv,
@@ -52,7 +53,8 @@ from pih_gym.evaluation.running import (
 
 __all__ = [
     "BACKENDS", "CSV_COLUMNS", "DEFAULT_RECORD_LOCATION_MM", "GRIDS", "OUTPUT_PATTERNS",
-    "PEG_ENV_IDS", "EpisodeResult", "EpisodeRunner", "EpisodeTask", "check_policies",
+    "PEG_ENV_IDS", "EpisodeResult", "EpisodeRunner", "EpisodeTask", "check_output_dir",
+    "check_policies",
     "earlier_outputs", "episode_seed", "episode_tasks", "evaluate", "grid_locations",
     "make_env", "policy_label", "prepare_output_dir", "read_results_csv", "run_episode",
     "summary_markdown", "summary_tables", "trained_peg_mm", "write_outputs",

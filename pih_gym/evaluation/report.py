@@ -20,8 +20,9 @@ import numpy as np
 
 from pih_gym.evaluation.grid import CSV_COLUMNS, EpisodeResult
 
-__all__ = ["OUTPUT_PATTERNS", "earlier_outputs", "prepare_output_dir", "read_results_csv",
-           "summary_markdown", "summary_tables", "write_outputs", "write_results_csv"]
+__all__ = ["OUTPUT_PATTERNS", "check_output_dir", "earlier_outputs", "prepare_output_dir",
+           "read_results_csv", "summary_markdown", "summary_tables", "write_outputs",
+           "write_results_csv"]
 
 OUTPUT_PATTERNS = ("results.csv", "summary.md", "command.json", "heatmaps.png", "heatmap_*.png",
                    "episode_*.png", "episode_*.csv")
@@ -37,11 +38,10 @@ def earlier_outputs(out_dir: str | Path) -> list[Path]:
                    if path.is_file()})
 
 
-def prepare_output_dir(out_dir: str | Path, overwrite: bool = False) -> Path:
-    """``out_dir`` created, holding no earlier evaluation: with ``overwrite`` its files
-    (:func:`earlier_outputs`) are deleted — so no heat map or episode of a policy of the
-    earlier run survives beside the new results —, without it they raise ``ValueError``
-    naming them and the fix. Other files are left alone."""
+def check_output_dir(out_dir: str | Path, overwrite: bool = False) -> list[Path]:
+    """The files of an earlier evaluation in ``out_dir`` (:func:`earlier_outputs`); without
+    ``overwrite`` any raise ``ValueError`` naming them and the fix. Changes nothing: call it
+    before a long evaluation, :func:`prepare_output_dir` when writing."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise ValueError(f"output directory {str(out)!r} is a file")
@@ -51,7 +51,16 @@ def prepare_output_dir(out_dir: str | Path, overwrite: bool = False) -> Path:
         raise ValueError(f"{str(out)!r} holds an earlier evaluation ({names}); choose another "
                          "--out, or give --overwrite (write_outputs(..., overwrite=True)) to "
                          "replace its files")
-    for path in earlier:
+    return earlier
+
+
+def prepare_output_dir(out_dir: str | Path, overwrite: bool = False) -> Path:
+    """``out_dir`` created, holding no earlier evaluation: with ``overwrite`` its files
+    (:func:`earlier_outputs`) are deleted — so no heat map or episode of a policy of the
+    earlier run survives beside the new results —, without it they raise ``ValueError``
+    (:func:`check_output_dir`). Other files are left alone."""
+    out = Path(out_dir)
+    for path in check_output_dir(out, overwrite):
         path.unlink()
     out.mkdir(parents=True, exist_ok=True)
     return out
