@@ -320,6 +320,12 @@ def test_resume_continues_the_step_counter_and_the_replay_buffer(tmp_path, tiny_
         resume(run_dir, progress_bar=False, verbose=0)  # budget reached: refused, says the fix
     assert not (run_dir / "logs" / "run_3").exists()  # and nothing written
     assert len(json.loads((run_dir / "command.json").read_text())["invocations"]) == 2
+    (run_dir / "model.zip").unlink()  # killed after its last checkpoint, before publishing
+    published = resume(run_dir, progress_bar=False, verbose=0)  # publishes, trains nothing
+    assert (published.start_timesteps, published.num_timesteps) == (224, 224)
+    assert load_trained(run_dir / "model.zip")[0].num_timesteps == 224
+    with pytest.raises(ValueError, match="has finished"):
+        resume(run_dir, progress_bar=False, verbose=0)
 
 
 @pytest.mark.slow  # trains

@@ -31,7 +31,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pih_gym.artifacts import MODEL_META_FILE, load_model, load_vecnormalize, model_file
+from pih_gym.artifacts import (
+    MODEL_FILE,
+    MODEL_META_FILE,
+    load_model,
+    load_vecnormalize,
+    model_file,
+)
 from pih_gym.artifacts import read_model_meta as read_model_json
 from pih_gym.execution import set_torch_threads
 from pih_gym.training.checkpoints import (
@@ -130,8 +136,9 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
           verbose: int = 1) -> TrainResult:
     """Train ``config`` into ``run_dir`` (new, or empty), or continue it (``resume=True``: from
     the newest complete checkpoint, timestep counter intact, until ``config.total_timesteps``;
-    a run whose checkpoint has reached that budget raises ``ValueError`` before anything is
-    written — raise the budget to train on).
+    a run whose checkpoint has reached that budget and whose final model is published raises
+    ``ValueError`` before anything is written — raise the budget to train on; one killed
+    between its last checkpoint and publishing the model only publishes it).
 
     ``progress_bar``: SB3's bar (None: when tqdm and rich import and ``verbose``).
     """
@@ -163,7 +170,8 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
             raise FileNotFoundError(f"no complete checkpoint in {run_dir / 'checkpoints'}")
         interface_mismatch(checkpoint.meta.get("interface", {}), config.interface(),
                            f"checkpoint {str(checkpoint.path)!r}")
-        if checkpoint.step >= config.total_timesteps:  # nothing to train: say so, write nothing
+        if checkpoint.step >= config.total_timesteps and _published_at(run_dir, checkpoint.step):
+            # nothing to train and nothing to publish: say so, write nothing
             raise ValueError(
                 f"run {str(run_dir)!r} has finished: its newest checkpoint is at "
                 f"{checkpoint.step} agent steps, its budget total_timesteps="
@@ -269,6 +277,15 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
                     pass
     return TrainResult(run_dir, model_path, int(model.num_timesteps), start_timesteps, wall,
                        record["steps_per_s"] or 0.0, checkpoint)
+
+
+def _published_at(run_dir: Path, step: int) -> bool:
+    """Whether ``run_dir/model.zip`` is the final model of ``step`` agent steps: its
+    ``model.json`` says so and the zip (written last by ``publish_model``) is not older."""
+    model, meta_path = run_dir / MODEL_FILE, run_dir / MODEL_META_FILE
+    meta = read_model_json(model) or {}
+    return (model.is_file() and meta.get("num_timesteps") == step
+            and model.stat().st_mtime >= meta_path.stat().st_mtime)
 
 
 CURVES_FILE = "curves.png"
