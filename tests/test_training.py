@@ -1,5 +1,6 @@
-"""Training infrastructure (fast): YAML hyperparameters, PPO/SAC runs on the real env with short
-episodes, saving and loading, VecNormalize, --resume, atomic checkpoints under SIGKILL."""
+"""Training infrastructure: YAML hyperparameters, PPO/SAC runs on the real env with short
+episodes, saving and loading, VecNormalize, --resume, atomic checkpoints under SIGKILL. The tests
+that train (tiny runs, seconds each) are marked ``slow``."""
 
 from __future__ import annotations
 
@@ -169,6 +170,7 @@ def test_hyperparams_become_sb3_objects_and_cli_overrides_win(tiny_yaml):
         resolve_config("ppo", V0, hyperparams_file=tiny_yaml["ppo"], env_kwargs={"bogus": 1})
 
 
+@pytest.mark.slow  # trains
 def test_config_yml_round_trips(ppo_run):
     config, result = ppo_run
     loaded = TrainConfig.load(result.run_dir)
@@ -212,6 +214,7 @@ def test_env_factory_sets_one_torch_thread_and_monitors_success():
 
 # ----------------------------------------------------------------------------- PPO and SAC
 @pytest.mark.parametrize("run", ["ppo_run", "sac_run"])
+@pytest.mark.slow  # trains
 def test_learns_saves_and_the_final_model_loads_and_predicts(run, request):
     config, result = request.getfixturevalue(run)
     run_dir = result.run_dir
@@ -252,6 +255,7 @@ def test_learns_saves_and_the_final_model_loads_and_predicts(run, request):
     env.close()
 
 
+@pytest.mark.slow  # trains
 def test_sac_checkpoints_carry_the_replay_buffer(sac_run):
     from stable_baselines3.common.save_util import load_from_pkl
 
@@ -287,6 +291,7 @@ def test_vecnormalize_statistics_round_trip(tmp_path):
 
 
 # ----------------------------------------------------------------------------- resume
+@pytest.mark.slow  # trains
 def test_resume_continues_the_step_counter_and_the_replay_buffer(tmp_path, tiny_yaml):
     from stable_baselines3.common.save_util import load_from_pkl
 
@@ -310,11 +315,21 @@ def test_resume_continues_the_step_counter_and_the_replay_buffer(tmp_path, tiny_
     throughput = json.loads((run_dir / "throughput.json").read_text())
     assert [r["agent_steps"] for r in throughput["invocations"]] == [128, 96]
     assert (run_dir / "logs" / "run_2" / "progress.csv").is_file()
-    done = resume(run_dir, progress_bar=False, verbose=0)  # budget reached: nothing to do
-    assert done.num_timesteps == 224
+    with pytest.raises(ValueError, match=r"has finished: its newest checkpoint is at 224 agent "
+                                         r"steps.*--total-timesteps 448"):
+        resume(run_dir, progress_bar=False, verbose=0)  # budget reached: refused, says the fix
+    assert not (run_dir / "logs" / "run_3").exists()  # and nothing written
+    assert len(json.loads((run_dir / "command.json").read_text())["invocations"]) == 2
+    (run_dir / "model.zip").unlink()  # killed after its last checkpoint, before publishing
+    published = resume(run_dir, progress_bar=False, verbose=0)  # publishes, trains nothing
+    assert (published.start_timesteps, published.num_timesteps) == (224, 224)
+    assert load_trained(run_dir / "model.zip")[0].num_timesteps == 224
+    with pytest.raises(ValueError, match="has finished"):
+        resume(run_dir, progress_bar=False, verbose=0)
 
 
-def test_cli_trains_with_subprocess_envs_and_resumes(tmp_path, tiny_yaml):
+@pytest.mark.slow  # trains
+def test_cli_trains_with_subprocess_envs_and_resumes(tmp_path, tiny_yaml, capsys):
     run_dir = tmp_path / "ppo2"
     common = ["--algo", "ppo", "--env", V0, "--env-kwargs", "max_episode_s=0.5",
               "--hyperparams", str(tiny_yaml["ppo"])]
@@ -327,11 +342,20 @@ def test_cli_trains_with_subprocess_envs_and_resumes(tmp_path, tiny_yaml):
     assert load_trained(run_dir)[0].num_timesteps == 64
     assert main(["train", "--resume", str(run_dir), "--total-timesteps", "128", "--quiet"]) == 0
     assert load_trained(run_dir)[0].num_timesteps == 128  # 64 before + 64 new
+    capsys.readouterr()
+    for budget in ([], ["--total-timesteps", "128"]):  # a finished run: exit 2, the fix, no logs
+        with pytest.raises(SystemExit) as exit_info:
+            main(["train", "--resume", str(run_dir), *budget, "--quiet"])
+        assert exit_info.value.code == 2
+        assert "has finished" in (err := capsys.readouterr().err), err
+        assert "--total-timesteps 256" in err, err
+        assert sorted(p.name for p in (run_dir / "logs").iterdir()) == ["run_1", "run_2"]
     with pytest.raises(SystemExit) as exit_info:  # a new run refuses a non-empty directory
         main(["train", *common, "--quiet", "--out", str(run_dir)])
     assert exit_info.value.code == 2
 
 
+@pytest.mark.slow  # trains
 def test_resume_refuses_a_changed_config(ppo_run):
     _, result = ppo_run
     run_dir = result.run_dir
@@ -354,6 +378,7 @@ def test_resume_refuses_a_changed_config(ppo_run):
             changed.checkpoint_freq) == (512, 512, 0, 32)
 
 
+@pytest.mark.slow  # trains
 def test_loading_for_another_action_mode_or_env_id_names_both(ppo_run):
     _, result = ppo_run
     with pytest.raises(ValueError, match=r"action_mode='offdiag'.*action_mode='paper'"):
@@ -368,6 +393,7 @@ def test_loading_for_another_action_mode_or_env_id_names_both(ppo_run):
         load_trained(newest.model_path, V0, {"action_mode": "paper"})
 
 
+@pytest.mark.slow  # trains
 def test_trained_model_runs_in_the_evaluation(ppo_run):
     from pih_gym.evaluation import evaluate
 
@@ -465,6 +491,7 @@ WRITER = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow  # trains
 def test_sigkill_during_checkpoint_writes_never_breaks_the_newest_checkpoint(tmp_path):
     from stable_baselines3.common.save_util import load_from_pkl
 
@@ -500,6 +527,7 @@ def test_sigkill_during_checkpoint_writes_never_breaks_the_newest_checkpoint(tmp
         assert (root / ckpt.LATEST_FILE).read_text().strip().startswith("step_")
 
 
+@pytest.mark.slow  # trains
 def test_a_training_run_killed_at_a_random_moment_resumes_losing_at_most_a_checkpoint(
         tmp_path, tiny_yaml):
     """SIGKILL a real ``pih-gym train`` (SAC, checkpoints every 40 steps) at a random moment
@@ -553,6 +581,7 @@ def test_a_training_run_killed_at_a_random_moment_resumes_losing_at_most_a_check
 
 
 # ----------------------------------------------------------------------------- curves
+@pytest.mark.slow  # trains
 def test_learning_curves_of_a_run(ppo_run, tmp_path):
     from pih_gym.training.curves import load_curves, parse_runs, plot_curves, rolling_mean
 
