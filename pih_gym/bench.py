@@ -72,7 +72,7 @@ def _pressed_loop(hole_offset_m: tuple[float, float]) -> tuple[ClosedLoop, PoseC
     config = PegInHoleConfig()
     scene = dataclasses.replace(config.scene, hole_offset_m=hole_offset_m)
     k = st.analytic_design_for_peg(0.005, scene.peg_radius_m, scene.hole_radius_m, 0.02)
-    loop = ClosedLoop(scene, config.controller, config.sensor, stiffness=k)
+    loop = ClosedLoop.alone(scene, config.controller, config.sensor, stiffness=k)
     start, rotation = loop.start_pose()
     approach = VerticalApproach(start, rotation, scene.nominal_hole_position_m[2],
                                 config.command_depth_m, 0.010)
@@ -329,7 +329,7 @@ def _paired_batched_run(n: int, steps: int, changing_stiffness: bool,
     recorded = np.zeros((ticks, n, plants[0].data.ctrl.shape[0]))
     count = np.zeros(n, dtype=np.int64)
 
-    plant_batch = twin._plants
+    plant_batch = twin.loop.plant_batch
     step_plants = plant_batch.step
 
     def record(torques: np.ndarray, active: np.ndarray, index: list[int],
@@ -347,7 +347,7 @@ def _paired_batched_run(n: int, steps: int, changing_stiffness: bool,
     try:
         for a in actions:
             begin = _cpu_clock()
-            timed.step(a)
+            _, _, terminated, truncated, _ = timed.step(a)
             total += _cpu_clock() - begin
             for spare, model, plant in zip(spares, models, plants, strict=True):
                 mujoco.mj_copyData(spare, model, plant.data)
@@ -361,7 +361,7 @@ def _paired_batched_run(n: int, steps: int, changing_stiffness: bool,
             physics += _cpu_clock() - begin
             replay_matches &= all(np.array_equal(s.qpos, p.data.qpos)
                                   for s, p in zip(spares, plants, strict=True))
-            ended += int(np.sum(timed._terminations | timed._truncations))
+            ended += int(np.sum(terminated | truncated))
     finally:
         del plant_batch.step
         timed.close()

@@ -27,7 +27,7 @@ PEGS = {
 def _press(scene: SceneConfig, stiffness: np.ndarray, depth_m: float, seconds: float):
     """Command the tip straight down to ``depth_m`` below the nominal surface; return the loop
     and the largest peg–plate penetration seen."""
-    loop = ClosedLoop(scene, stiffness=stiffness)
+    loop = ClosedLoop.alone(scene, stiffness=stiffness)
     start, rotation = loop.start_pose()
     approach = VerticalApproach(start, rotation, scene.nominal_hole_position_m[2], depth_m)
     worst = 0.0

@@ -141,10 +141,10 @@ def test_compiled_tick_equals_the_readable_stages(ik_iterations):
     config = dataclasses.replace(ControllerConfig(), ik_iterations=ik_iterations)
     scene = SceneConfig(hole_offset_m=(0.004, 0.002))
     k = st.analytic_design_for_peg(0.005, scene.peg_radius_m, scene.hole_radius_m, 0.02)
-    loop = ClosedLoop(scene, config, stiffness=k, seed=1)
+    loop = ClosedLoop.alone(scene, config, stiffness=k, seed=1)
     start, rotation = loop.start_pose()
     approach = VerticalApproach(start, rotation, scene.nominal_hole_position_m[2], 0.02)
-    reference = AdmittanceController(config, Plant.robot_description(scene), k)
+    reference = AdmittanceController.alone(config, Plant.robot_description(scene), k)
     checked = 0
     for tick in range(1600):
         command = approach(loop.time_s)
@@ -177,7 +177,7 @@ def test_rows_of_a_batch_compute_what_a_lone_controller_does():
     mjcf = Plant.robot_description(SceneConfig())
     config = ControllerConfig()
     batch = BatchedAdmittanceController(3, config, mjcf)
-    lone = [AdmittanceController(config, mjcf) for _ in range(3)]
+    lone = [AdmittanceController.alone(config, mjcf) for _ in range(3)]
     rng = np.random.default_rng(2)
     robot = batch.robot
     q0 = rng.uniform(-0.5, 0.5, (3, 6)) + np.array([0.0, 0.7, 1.7, 0.0, 0.7, 0.0])

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from pih_gym.envs.peg_in_hole import PegInHoleEnv
-from pih_gym.envs.vector import BatchedPegInHole, BatchedPegInHoleVecEnv
+from pih_gym.envs.vector import BatchedPegInHole
+from pih_gym.training.vec_env import BatchedPegInHoleVecEnv
 
 #: Short episodes so that a few steps include terminations, truncations and autoresets.
 SHORT = {"max_episode_s": 0.3}
@@ -135,7 +136,6 @@ def test_exported_from_the_envs_package():
     import pih_gym.envs as envs
 
     assert envs.BatchedPegInHole is BatchedPegInHole
-    assert envs.BatchedPegInHoleVecEnv is BatchedPegInHoleVecEnv
     assert envs.PegInHoleEnv is PegInHoleEnv
     with pytest.raises(AttributeError, match="nope"):
         envs.nope  # noqa: B018

@@ -18,9 +18,9 @@ wrist F/T reading — to joint torques:
 with the kinematics of :mod:`~pih_gym.control.kinematics`: per tick one forward kinematics at
 the measured joints — sensor and tip poses, gravity torques — and one forward kinematics +
 Jacobian per IK iteration at the joint command). :class:`AdmittanceController` is one env: a
-batch of one, or one row of a batch (the batched vector env), with the single-env API. The
-per-env code path is the same for any ``n``, so a row of a batch computes bit for bit what a
-lone controller does.
+row of a batch (a view with the single-env API; alone, the row of a batch of one,
+:meth:`AdmittanceController.alone`). The per-env code path is the same for any ``n``, so a
+row of a batch computes bit for bit what a lone controller does.
 
 The controller imports no simulator; the same class could drive a real arm.
 """
@@ -127,43 +127,9 @@ def ik_stage(active, chain_rot, chain_trans, axis, frame_rot, frame_trans, cmd_p
             v_cmd[i, k] = v
 
 
-@numba.njit(cache=True)
-def controller_tick(active, dob, q, v, reading, cmd_pos, cmd_rot, cmd_twist,
-                    chain_rot, chain_trans, axis, frame_rot, frame_trans, link_mass, link_com,
-                    gravity, tool_mass, tool_com, tare_ticks, tare_total, tare_count,
-                    tare_offset, tare_done, m_over_ts2, d_over_ts, ts, displacement,
-                    adm_velocity, adm_acceleration, previous, system_inverse, iterations,
-                    velocity_limits, lower, upper, q_cmd, v_cmd, a_cmd, wrench, ik_error,
-                    kp, kd, inertia, torque_limits, alpha, feedforward, disturbance,
-                    last_torque, last_velocity, started, saturated, out_torque):
-    """One control tick of every env ``i`` with ``active[i]`` (the module docstring's steps):
-    measured joints ``q``, ``v`` (n, 6), raw readings (n, 6) and the command pose → torques
-    into ``out_torque`` (n, 6); the state arrays updated in place. With ``dob`` False the joint
-    control (computed-torque mode) is left to the caller."""
-    n = q.shape[0]
-    sensor_pos = np.empty((n, 3))
-    sensor_rot = np.empty((n, 3, 3))
-    tip_pos = np.empty((n, 3))
-    tip_rot = np.empty((n, 3, 3))
-    tip_jac = np.empty((n, 6, 6))
-    grav = np.empty((n, 6))
-    chain_kinematics(chain_rot, chain_trans, axis, frame_rot, frame_trans, link_mass, link_com,
-                     gravity, q, tip_pos, tip_rot, sensor_pos, sensor_rot, tip_jac, grav)
-    wrench_stage(active, reading, sensor_pos, sensor_rot, tip_pos, tool_mass, tool_com,
-                 gravity, tare_ticks, tare_total, tare_count, tare_offset, tare_done, wrench)
-    update = active & tare_done
-    admittance_stage(update, wrench, m_over_ts2, d_over_ts, ts, displacement, adm_velocity,
-                     adm_acceleration, previous, system_inverse)
-    ik_stage(active, chain_rot, chain_trans, axis, frame_rot, frame_trans, cmd_pos, cmd_rot,
-             cmd_twist, displacement, adm_velocity, iterations, velocity_limits, ts, lower,
-             upper, q_cmd, v_cmd, a_cmd, ik_error)
-    if dob:
-        joint_stage(active, q, v, q_cmd, v_cmd, a_cmd, grav, kp, kd, inertia, torque_limits,
-                    alpha, ts, feedforward, disturbance, last_torque, last_velocity, started,
-                    saturated, out_torque)
-
-
-#: :func:`controller_tick`'s arguments after the command, in order: constants and state views.
+#: The constants and state views :func:`controller_tick` takes, as the fields of one
+#: :class:`TickArguments` (the one list of them: the kernel reads them by name, and
+#: :meth:`BatchedAdmittanceController.tick` binds each name to its value once per row range).
 TICK_FIELDS = (
     "chain_rot", "chain_trans", "axis", "frame_rot", "frame_trans", "link_mass", "link_com",
     "gravity", "tool_mass", "tool_com", "tare_ticks", "tare_total", "tare_count", "tare_offset",
@@ -193,42 +159,54 @@ structref.define_proxy(TickArguments, TickArgumentsType, list(TICK_FIELDS))
 
 
 @numba.njit(cache=True)
-def pack_tick_arguments(chain_rot, chain_trans, axis, frame_rot, frame_trans, link_mass,
-                         link_com, gravity, tool_mass, tool_com, tare_ticks, tare_total,
-                         tare_count, tare_offset, tare_done, m_over_ts2, d_over_ts, ts,
-                         displacement, adm_velocity, adm_acceleration, previous, system_inverse,
-                         iterations, velocity_limits, lower, upper, q_cmd, v_cmd, a_cmd, wrench,
-                         ik_error, kp, kd, inertia, torque_limits, alpha, feedforward,
-                         disturbance, last_torque, last_velocity, started, saturated,
-                         out_torque):
-    """A :class:`TickArguments` (built in compiled code: the proxy's own constructor would be
-    compiled anew in every process)."""
-    return TickArguments(chain_rot, chain_trans, axis, frame_rot, frame_trans, link_mass,
-                         link_com, gravity, tool_mass, tool_com, tare_ticks, tare_total,
-                         tare_count, tare_offset, tare_done, m_over_ts2, d_over_ts, ts,
-                         displacement, adm_velocity, adm_acceleration, previous, system_inverse,
-                         iterations, velocity_limits, lower, upper, q_cmd, v_cmd, a_cmd, wrench,
-                         ik_error, kp, kd, inertia, torque_limits, alpha, feedforward,
-                         disturbance, last_torque, last_velocity, started, saturated,
-                         out_torque)
+def pack_tick_arguments(*values):
+    """A :class:`TickArguments` of ``values`` in :data:`TICK_FIELDS` order (built in compiled
+    code: the proxy's own constructor would be compiled anew in every process)."""
+    return TickArguments(*values)
 
 
 @numba.njit(cache=True)
-def packed_controller_tick(active, dob, q, v, reading, cmd_pos, cmd_rot, cmd_twist, s):
-    """:func:`controller_tick` with its constants and state in ``s`` (:class:`TickArguments`)."""
-    controller_tick(active, dob, q, v, reading, cmd_pos, cmd_rot, cmd_twist, s.chain_rot,
-                    s.chain_trans, s.axis, s.frame_rot, s.frame_trans, s.link_mass, s.link_com,
-                    s.gravity, s.tool_mass, s.tool_com, s.tare_ticks, s.tare_total,
-                    s.tare_count, s.tare_offset, s.tare_done, s.m_over_ts2, s.d_over_ts, s.ts,
-                    s.displacement, s.adm_velocity, s.adm_acceleration, s.previous,
-                    s.system_inverse, s.iterations, s.velocity_limits, s.lower, s.upper,
-                    s.q_cmd, s.v_cmd, s.a_cmd, s.wrench, s.ik_error, s.kp, s.kd, s.inertia,
-                    s.torque_limits, s.alpha, s.feedforward, s.disturbance, s.last_torque,
-                    s.last_velocity, s.started, s.saturated, s.out_torque)
+def controller_tick(active, dob, q, v, reading, cmd_pos, cmd_rot, cmd_twist, s):
+    """One control tick of every env ``i`` with ``active[i]`` (the module docstring's steps):
+    measured joints ``q``, ``v`` (n, 6), raw readings (n, 6) and the command pose → torques
+    into ``s.out_torque`` (n, 6); ``s`` (:class:`TickArguments`) holds the constants and the
+    state arrays, updated in place. With ``dob`` False the joint control (computed-torque
+    mode) is left to the caller."""
+    n = q.shape[0]
+    sensor_pos = np.empty((n, 3))
+    sensor_rot = np.empty((n, 3, 3))
+    tip_pos = np.empty((n, 3))
+    tip_rot = np.empty((n, 3, 3))
+    tip_jac = np.empty((n, 6, 6))
+    grav = np.empty((n, 6))
+    chain_kinematics(s.chain_rot, s.chain_trans, s.axis, s.frame_rot, s.frame_trans,
+                     s.link_mass, s.link_com, s.gravity, q, tip_pos, tip_rot, sensor_pos,
+                     sensor_rot, tip_jac, grav)
+    wrench_stage(active, reading, sensor_pos, sensor_rot, tip_pos, s.tool_mass, s.tool_com,
+                 s.gravity, s.tare_ticks, s.tare_total, s.tare_count, s.tare_offset,
+                 s.tare_done, s.wrench)
+    update = active & s.tare_done
+    admittance_stage(update, s.wrench, s.m_over_ts2, s.d_over_ts, s.ts, s.displacement,
+                     s.adm_velocity, s.adm_acceleration, s.previous, s.system_inverse)
+    ik_stage(active, s.chain_rot, s.chain_trans, s.axis, s.frame_rot, s.frame_trans, cmd_pos,
+             cmd_rot, cmd_twist, s.displacement, s.adm_velocity, s.iterations,
+             s.velocity_limits, s.ts, s.lower, s.upper, s.q_cmd, s.v_cmd, s.a_cmd, s.ik_error)
+    if dob:
+        joint_stage(active, q, v, s.q_cmd, s.v_cmd, s.a_cmd, grav, s.kp, s.kd, s.inertia,
+                    s.torque_limits, s.alpha, s.ts, s.feedforward, s.disturbance,
+                    s.last_torque, s.last_velocity, s.started, s.saturated, s.out_torque)
+
+
+#: ``rows`` of :meth:`BatchedAdmittanceController.tick`: every row.
+ALL_ROWS = slice(None)
 
 
 class BatchedAdmittanceController:
     """The admittance controller of ``n`` envs, stepped together (see the module docstring).
+
+    The one implementation of the controller: its state lives in the batch's arrays, and
+    :attr:`controllers` are the rows, each an :class:`AdmittanceController` (a view with
+    one env's API). A controller alone is a batch of one (:meth:`AdmittanceController.alone`).
 
     Args:
         num_envs: n ≥ 1.
@@ -254,22 +232,33 @@ class BatchedAdmittanceController:
         self.joint_state = JointState.zeros(n)
         self.torques = np.zeros((n, 6))
         self._all = np.ones(n, dtype=bool)
-        self._arguments: dict[tuple, tuple] = {}
+        self._dob = config.joint.mode == "dob"
+        self._arguments: dict[tuple, TickArguments] = {}
         k = np.diag(DEFAULT_STIFFNESS) if stiffness is None else stiffness
-        self.controllers = [AdmittanceController(config, robot_mjcf, k, batch=(self, i))
-                            for i in range(n)]
-        self._admittance = self.controllers[0].admittance
-        self._joint = self.controllers[0].joint
+        self.controllers = [AdmittanceController(self, i, k) for i in range(n)]
 
     def tick(self, q: np.ndarray, v: np.ndarray, wrist_reading: np.ndarray,
              cmd_position: np.ndarray, cmd_rotation: np.ndarray, cmd_twist: np.ndarray,
-             active: np.ndarray | None = None) -> np.ndarray:
+             active: np.ndarray | None = None, rows: slice = ALL_ROWS) -> np.ndarray:
         """One control period of the envs with ``active[i]`` (default all): measured joints
         ``q``, ``v`` (n, 6) [rad, rad/s], raw wrist readings (n, 6) and the command pose
         (n, 3), (n, 3, 3), twist (n, 6) → joint torques (n, 6) [N·m], a view of
-        :attr:`torques` (rows of inactive envs unchanged)."""
-        return self._tick(self._all if active is None else active, q, v, wrist_reading,
-                          cmd_position, cmd_rotation, cmd_twist)
+        :attr:`torques` (rows of inactive envs unchanged). ``rows``: tick only this range of
+        rows (a step-1 slice); the inputs and ``active`` then have its length."""
+        if active is None:
+            active = self._all
+        packed = self._arguments.get((rows.start, rows.stop))
+        if packed is None:
+            packed = self._kernel_arguments(rows)
+        controller_tick(active, self._dob, q, v, wrist_reading, cmd_position, cmd_rotation,
+                        cmd_twist, packed)
+        if not self._dob:  # computed-torque mode: Pinocchio's inverse dynamics, env by env
+            for i in np.flatnonzero(active[:q.shape[0]]):
+                row = range(self.num_envs)[rows][i]
+                ctrl = self.controllers[row]
+                self.torques[row] = ctrl.joint.torque(q[i], v[i], ctrl.q_cmd, ctrl.v_cmd,
+                                                      ctrl.a_cmd)
+        return self.torques[rows]
 
     def __getstate__(self) -> dict:
         attributes = self.__dict__.copy()
@@ -277,87 +266,80 @@ class BatchedAdmittanceController:
         return attributes
 
     def _kernel_arguments(self, rows: slice) -> TickArguments:
-        """:func:`controller_tick`'s arguments after the command: constants and the state
+        """:func:`controller_tick`'s :class:`TickArguments`: the constants and the state
         arrays of ``rows`` (views), built once per row range and kept."""
-        key = (rows.start, rows.stop)
-        if key not in self._arguments:
-            c, a, t, j = (self.commands, self.admittance_state, self.tare_state,
-                          self.joint_state)
-            adm, joint, robot = self._admittance, self._joint, self.robot
-            self._arguments[key] = pack_tick_arguments(
-                *self.chain.arrays(), robot.tool.mass_kg, robot.tool.com_in_sensor_m,
-                self.config.tare_ticks, t.total[rows], t.count[rows], t.offset[rows],
-                t.done[rows], adm.m_over_ts2, adm.d_over_ts, self.ts, a.displacement[rows],
-                a.velocity[rows], a.acceleration[rows], a.previous[rows],
-                a.system_inverse[rows], self.config.ik_iterations, self.velocity_limits,
-                robot.lower_limits, robot.upper_limits, c.q_cmd[rows], c.v_cmd[rows],
-                c.a_cmd[rows], c.wrench[rows], c.ik_error[rows], joint.kp, joint.kd,
-                joint.inertia, joint.torque_limits, joint.alpha,
-                self.config.joint.acceleration_feedforward, j.disturbance[rows],
-                j.last_torque[rows], j.last_velocity[rows], j.started[rows],
-                j.saturated[rows], self.torques[rows])
-        return self._arguments[key]
-
-    def _tick(self, active, q, v, reading, cmd_p, cmd_r, cmd_tw, rows=slice(None)):
-        dob = self.config.joint.mode == "dob"
-        packed_controller_tick(active, dob, q, v, reading, cmd_p, cmd_r, cmd_tw,
-                               self._kernel_arguments(rows))
-        if not dob:  # computed-torque mode: Pinocchio's inverse dynamics, env by env
-            for i in np.flatnonzero(active):
-                row = range(self.num_envs)[rows][i]
-                ctrl = self.controllers[row]
-                self.torques[row] = ctrl.joint.torque(q[i], v[i], ctrl.q_cmd, ctrl.v_cmd,
-                                                      ctrl.a_cmd)
-        return self.torques[rows]
+        c, a, t, j = self.commands, self.admittance_state, self.tare_state, self.joint_state
+        first = self.controllers[0]
+        adm, joint, robot, config = first.admittance, first.joint, self.robot, self.config
+        chain_rot, chain_trans, axis, frame_rot, frame_trans, link_mass, link_com, gravity = \
+            self.chain.arrays()
+        values = {
+            "chain_rot": chain_rot, "chain_trans": chain_trans, "axis": axis,
+            "frame_rot": frame_rot, "frame_trans": frame_trans, "link_mass": link_mass,
+            "link_com": link_com, "gravity": gravity,
+            "tool_mass": robot.tool.mass_kg, "tool_com": robot.tool.com_in_sensor_m,
+            "tare_ticks": config.tare_ticks, "tare_total": t.total[rows],
+            "tare_count": t.count[rows], "tare_offset": t.offset[rows], "tare_done": t.done[rows],
+            "m_over_ts2": adm.m_over_ts2, "d_over_ts": adm.d_over_ts, "ts": self.ts,
+            "displacement": a.displacement[rows], "adm_velocity": a.velocity[rows],
+            "adm_acceleration": a.acceleration[rows], "previous": a.previous[rows],
+            "system_inverse": a.system_inverse[rows], "iterations": config.ik_iterations,
+            "velocity_limits": self.velocity_limits, "lower": robot.lower_limits,
+            "upper": robot.upper_limits, "q_cmd": c.q_cmd[rows], "v_cmd": c.v_cmd[rows],
+            "a_cmd": c.a_cmd[rows], "wrench": c.wrench[rows], "ik_error": c.ik_error[rows],
+            "kp": joint.kp, "kd": joint.kd, "inertia": joint.inertia,
+            "torque_limits": joint.torque_limits, "alpha": joint.alpha,
+            "feedforward": config.joint.acceleration_feedforward,
+            "disturbance": j.disturbance[rows], "last_torque": j.last_torque[rows],
+            "last_velocity": j.last_velocity[rows], "started": j.started[rows],
+            "saturated": j.saturated[rows], "out_torque": self.torques[rows],
+        }
+        assert tuple(values) == TICK_FIELDS, "TICK_FIELDS and the values disagree"
+        packed = pack_tick_arguments(*values.values())
+        self._arguments[(rows.start, rows.stop)] = packed
+        return packed
 
 
 class AdmittanceController(BatchRow):
-    """Admittance control of the peg tip with a settable stiffness K (one env).
+    """Admittance control of the peg tip with a settable stiffness K (one env): row
+    ``index`` of a :class:`BatchedAdmittanceController`, a view whose state lives in the
+    batch's arrays. Built by the batch (its :attr:`~BatchedAdmittanceController.controllers`);
+    a controller alone is :meth:`alone` (a batch of one).
 
     Args:
-        config: controller configuration (paper Table III defaults).
-        robot_mjcf: MJCF text of the robot (see ``Plant.robot_description``).
-        stiffness: initial 6×6 K; default ``diag(500, 500, 500, 50, 50, 50)``.
-        batch: ``(batch, index)`` to be row ``index`` of a :class:`BatchedAdmittanceController`
-            (its state lives in the batch's arrays); default: a batch of one of its own.
+        batch: the batched controller.
+        index: the row.
+        stiffness: initial 6×6 K of the row; default ``diag(500, 500, 500, 50, 50, 50)``.
     """
 
-    def __init__(
-        self,
-        config: ControllerConfig,
-        robot_mjcf: str,
-        stiffness: np.ndarray | None = None,
-        batch: tuple[BatchedAdmittanceController, int] | None = None,
-    ) -> None:
-        owner, index = batch if batch is not None else (
-            BatchedAdmittanceController(1, config, robot_mjcf, stiffness), 0)
+    def __init__(self, batch: BatchedAdmittanceController, index: int,
+                 stiffness: np.ndarray | None = None) -> None:
+        config = batch.config
         self.config = config
-        self.ts = config.sampling_time_s
-        self.robot = owner.robot
-        self.velocity_limits = owner.velocity_limits
-        self._batch = owner
-        self._index = index
-        self._rows = slice(index, index + 1)
+        self.ts = batch.ts
+        self.robot = batch.robot
+        self.velocity_limits = batch.velocity_limits
+        self.batch = batch
+        self.index = int(index)
+        self._rows = slice(self.index, self.index + 1)
         self._active = np.ones(1, dtype=bool)
-        self._bind_row(owner.commands, index)  # self.state: this env's CommandState rows
+        self._bind_row(batch.commands, self.index)  # self.state: this env's CommandState rows
         if stiffness is None:
             stiffness = np.diag(DEFAULT_STIFFNESS)
         self.admittance = Admittance(config.admittance, self.ts, stiffness,
-                                     (owner.admittance_state, index))
+                                     (batch.admittance_state, self.index))
         self.joint = JointController(config.joint, self.ts, self.robot,
-                                     (owner.joint_state, index))
-        self.tare = SensorTare(config.tare_ticks, (owner.tare_state, index))
+                                     (batch.joint_state, self.index))
+        self.tare = SensorTare(config.tare_ticks, (batch.tare_state, self.index))
+
+    @classmethod
+    def alone(cls, config: ControllerConfig, robot_mjcf: str,
+              stiffness: np.ndarray | None = None) -> AdmittanceController:
+        """A controller of its own: the row of a batch of one (arguments as for
+        :class:`BatchedAdmittanceController`)."""
+        return BatchedAdmittanceController(1, config, robot_mjcf, stiffness).controllers[0]
 
     # ------------------------------------------------------------------
-    @property
-    def batch(self) -> BatchedAdmittanceController:
-        """The batched controller whose row :attr:`index` this controller is."""
-        return self._batch
-
-    @property
-    def index(self) -> int:
-        return self._index
-
     @property
     def q_cmd(self) -> np.ndarray:
         """Joint command θ_cmd (6,) [rad] (live view: copy it to keep a value)."""
@@ -415,9 +397,9 @@ class AdmittanceController(BatchRow):
         wrist_reading: np.ndarray,
         command: PoseCommand,
     ) -> np.ndarray:
-        """One control period: measured joints + raw wrist reading + command → torques (6,)
-        (a view of the batch's torque row, valid until the next tick)."""
-        return self._batch._tick(
-            self._active, q.reshape(1, 6), v.reshape(1, 6), wrist_reading.reshape(1, 6),
+        """One control period of this row alone: measured joints + raw wrist reading + command
+        → torques (6,) (a view of the batch's torque row, valid until the next tick)."""
+        return self.batch.tick(
+            q.reshape(1, 6), v.reshape(1, 6), wrist_reading.reshape(1, 6),
             command.position.reshape(1, 3), command.rotation.reshape(1, 3, 3),
-            command.twist.reshape(1, 6), self._rows)[0]
+            command.twist.reshape(1, 6), self._active, self._rows)[0]

@@ -1,9 +1,15 @@
-"""Command trajectories of the tip (the paper's "simple trajectory": no search motion)."""
+"""Command trajectories of the tip (the paper's "simple trajectory": no search motion).
+
+:class:`VerticalApproach` is one env's command (readable, any time ``t``);
+:func:`vertical_approach_commands` evaluates the same command for every env of a batch at its
+own controller time, in one compiled call (the batched loop's per-tick command).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 
@@ -60,3 +66,27 @@ class VerticalApproach:
                 twist[2] = -self.speed_m_s
             p[2] = max(z, self.final_z_m)
         return PoseCommand(position=p, rotation=self.rotation, twist=twist)
+
+
+@numba.njit(cache=True)
+def vertical_approach_commands(active, ticks, ts, start_s, start_z, final_z, speed, hold,
+                               cmd_pos, cmd_twist):
+    """:class:`VerticalApproach` of every env ``i`` with ``active[i]`` at its time
+    ``t = ticks[i]·ts − start_s[i]`` (controller ticks since reset × Ts, minus the
+    approach's start time): ``z = max(z0 − speed (t − hold), z_final)`` after ``hold``,
+    twist ``−speed`` while moving, into ``cmd_pos[i, 2]`` and ``cmd_twist[i, 2]`` (the other
+    entries are the caller's: the start x, y and zeros). The parameters are the
+    approach's fields, one array entry per env (``start_z`` = ``start_position[2]``,
+    ``final_z`` = :attr:`VerticalApproach.final_z_m`, ``speed`` = ``speed_m_s``, ``hold`` =
+    ``hold_s``); the float operations are the class's, so the same bits."""
+    for i in range(ticks.shape[0]):
+        if not active[i]:
+            continue
+        t = ticks[i] * ts - start_s[i]
+        cmd_twist[i, 2] = 0.0
+        cmd_pos[i, 2] = start_z[i]
+        if t > hold[i]:
+            z = start_z[i] - speed[i] * (t - hold[i])
+            if z > final_z[i]:
+                cmd_twist[i, 2] = -speed[i]
+            cmd_pos[i, 2] = max(z, final_z[i])

@@ -1,12 +1,12 @@
-"""Gymnasium envs: :class:`PegInHoleEnv` (``pih_gym/PegInHole-v0``), the batched vector env
-:class:`BatchedPegInHole` and its Stable-Baselines3 adapter :class:`BatchedPegInHoleVecEnv`
-(imported on first use: the adapter pulls in Stable-Baselines3 and torch)."""
+"""Gymnasium envs: :class:`PegInHoleEnv` (``pih_gym/PegInHole-v0``) and the batched vector env
+:class:`BatchedPegInHole` (imported on first use). Its Stable-Baselines3 adapter is
+:class:`pih_gym.training.vec_env.BatchedPegInHoleVecEnv`: this package imports no learner."""
 
 from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["BatchedPegInHole", "BatchedPegInHoleVecEnv", "PegInHoleEnv"]
+__all__ = ["BatchedPegInHole", "PegInHoleEnv"]
 
 
 def __getattr__(name: str) -> Any:
@@ -14,8 +14,8 @@ def __getattr__(name: str) -> Any:
         from pih_gym.envs.peg_in_hole import PegInHoleEnv
 
         return PegInHoleEnv
-    if name in ("BatchedPegInHole", "BatchedPegInHoleVecEnv"):
-        from pih_gym.envs import vector
+    if name == "BatchedPegInHole":
+        from pih_gym.envs.vector import BatchedPegInHole
 
-        return getattr(vector, name)
+        return BatchedPegInHole
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -33,20 +33,16 @@ length or the agent rate).
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import gymnasium as gym
-import numba
 import numpy as np
 
 from pih_gym import stiffness as st
-from pih_gym.control.controller import BatchedAdmittanceController
 from pih_gym.control.robot_model import rotation_error
 from pih_gym.control.trajectory import PoseCommand, VerticalApproach
 from pih_gym.envs.config import PegInHoleConfig
-from pih_gym.loop import ClosedLoop
-from pih_gym.sim.batch import PlantBatch
+from pih_gym.loop import ClosedLoop, TickStats
 
 OBS_CLIP = 10.0
 _WRENCH_SCALE = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
@@ -59,10 +55,20 @@ REWARD_TERMS = ("progress", "success", "force", "time", "failure")
 class PegInHoleEnv(gym.Env):
     """Peg-in-hole with an agent-chosen triangular stiffness. See the module docstring.
 
+    The env is the task on top of a closed loop (dm_control's Physics/Task split): its
+    :attr:`loop` (a :class:`~pih_gym.loop.ClosedLoop`, one row of a
+    :class:`~pih_gym.loop.BatchedLoop`) owns the plant and the controller and runs the
+    ticks; the env sets K from the action (:meth:`apply_action`), and computes reward,
+    termination and observation after the ticks (:meth:`finish_step`). :meth:`step` is
+    ``apply_action``, the loop's ticks of this row, ``finish_step``; a vector env runs the
+    ticks of all its rows at once between the same two hooks.
+
     Args:
         config: a :class:`PegInHoleConfig`; or leave it None and pass flat keyword overrides
             (``PegInHoleConfig.from_kwargs``), e.g. ``peg_diameter_m=0.03``.
         render_mode: ``"rgb_array"`` (offscreen) or ``"human"`` (MuJoCo's viewer).
+        loop: run on this loop row (e.g. a row of a vector env's batch), built for the
+            config's scene and controller; default: a loop of its own (a batch of one).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"],
@@ -72,19 +78,22 @@ class PegInHoleEnv(gym.Env):
         self,
         config: PegInHoleConfig | None = None,
         render_mode: str | None = None,
+        loop: ClosedLoop | None = None,
         **kwargs: Any,
     ) -> None:
-        if config is not None and kwargs:
-            config = PegInHoleConfig.from_kwargs(**{**_flatten(config), **kwargs})
-        self.config = config if config is not None else PegInHoleConfig.from_kwargs(**kwargs)
+        self.config = self.resolve_config(config, **kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, "
                              f"got {render_mode!r}")
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.agent_period_s)}
         cfg = self.config
-        self.loop = ClosedLoop(cfg.scene, cfg.controller, cfg.sensor,
-                               stiffness=cfg.action.to_stiffness(np.zeros(cfg.action.size)))
+        if loop is None:
+            loop = ClosedLoop.alone(cfg.scene, cfg.controller, cfg.sensor,
+                                    stiffness=cfg.action.to_stiffness(np.zeros(cfg.action.size)))
+        elif loop.controller_config != cfg.controller or loop.scene != cfg.scene:
+            raise ValueError("the loop was not built for this config's controller and scene")
+        self.loop = loop
         self.action_space = gym.spaces.Box(-1.0, 1.0, (cfg.action.size,), np.float32)
         size = 12 + 6 * cfg.observe_velocity + 21 * cfg.observe_stiffness
         self.observation_space = gym.spaces.Box(-OBS_CLIP, OBS_CLIP, (size,), np.float32)
@@ -93,13 +102,12 @@ class PegInHoleEnv(gym.Env):
         self._nominal_hole = np.array(cfg.scene.nominal_hole_position_m)
         robot = self.loop.controller.robot
         _, self._start_rotation = self.loop.start_pose()
-        start = self._nominal_hole + np.array([0.0, 0.0, cfg.start_height_m])
-        self._start_q = robot.inverse_kinematics(start, self._start_rotation,
+        self._start_position = self._nominal_hole + np.array([0.0, 0.0, cfg.start_height_m])
+        self._start_q = robot.inverse_kinematics(self._start_position, self._start_rotation,
                                                  self.loop.plant.joint_positions())
         self._k_scale = cfg.action.entry_scales()[_UPPER]
         self._viewer = None
         self._approach: VerticalApproach | None = None
-        self._plants = PlantBatch()  # this env's plant, read and stepped as a batch of one
         # The last action's K and the last K's eigenvalues and hunting width: a policy that
         # holds K (the analytic design, RCC) pays for them once, not every agent step.
         self._action_key: bytes | None = None
@@ -108,11 +116,38 @@ class PegInHoleEnv(gym.Env):
         self._summary: tuple[np.ndarray, float] = (np.zeros(6), 0.0)
         self._reset_episode_state()
 
+    @staticmethod
+    def resolve_config(config: PegInHoleConfig | None = None, **kwargs: Any) -> PegInHoleConfig:
+        """The config of ``PegInHoleEnv(config, **kwargs)``: ``config``, or the default, with
+        the flat keyword overrides applied (``PegInHoleConfig.from_kwargs``)."""
+        if config is not None and kwargs:
+            config = PegInHoleConfig.from_kwargs(**{**_flatten(config), **kwargs})
+        return config if config is not None else PegInHoleConfig.from_kwargs(**kwargs)
+
     # ------------------------------------------------------------------ gym API
     @property
     def dt(self) -> float:
         """Agent period [s]."""
         return self.config.agent_period_s
+
+    @property
+    def approach(self) -> VerticalApproach | None:
+        """The episode's vertical command (None before the first reset); its time 0 is
+        :attr:`episode_start_s`."""
+        return self._approach
+
+    @property
+    def episode_start_s(self) -> float:
+        """Loop time [s] (``loop.time_s``) at which the episode's approach started: after the
+        tare at reset. ``info["sim_time_s"]`` is ``loop.time_s`` minus this."""
+        return self._t0
+
+    def commanded_tip_position(self) -> np.ndarray:
+        """The current commanded tip position [m] (world, a new array): the approach at the
+        episode's time, or the start position above the nominal hole before a reset."""
+        if self._approach is None:
+            return self._start_position.copy()
+        return self._approach(self.loop.time_s - self._t0).position
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -165,6 +200,7 @@ class PegInHoleEnv(gym.Env):
         self._t0 = self.loop.time_s
         self._approach = VerticalApproach(start, self._start_rotation, self._nominal_hole[2],
                                           cfg.command_depth_m, cfg.approach_speed_m_s, 0.0)
+        self.loop.set_approach(self._approach, self._t0)
         depth, lateral = self._tip_in_hole()
         self._distance = self._distance_to_goal(depth, lateral)
         return self._observation(), self._info(depth, lateral)
@@ -172,16 +208,15 @@ class PegInHoleEnv(gym.Env):
     def step(self, action: np.ndarray):
         if self._approach is None:
             raise RuntimeError("call reset() before step()")
-        self._begin_step(action)
-        stats = run_agent_ticks([self], self.loop.controller.batch, self._plants,
-                                np.ones(1, dtype=bool))
-        return self._end_step(float(stats.peak_force[0]), float(stats.mean_force[0]),
-                              bool(stats.diverged[0]))
+        self.apply_action(action)
+        return self.finish_step(self.loop.run(self.config.control_steps_per_action))
 
-    def _begin_step(self, action: np.ndarray) -> None:
-        """Set K from the action (validates: NaN/inf raise; clips). The action's K is
-        recomputed only when the action's values change, and the controller's K is set only
-        when it changes: both give the same bits again, so skipping them changes nothing."""
+    # ------------------------------------------------------------------ task hooks
+    def apply_action(self, action: np.ndarray) -> None:
+        """Before an agent step's ticks: set K from the action (validates: NaN/inf raise;
+        clips). The action's K is recomputed only when the action's values change, and the
+        controller's K is set only when it changes: both give the same bits again, so skipping
+        them changes nothing."""
         key = np.asarray(action, dtype=float).tobytes()
         if key != self._action_key:
             self._action_stiffness = self.config.action.to_stiffness(action)
@@ -190,10 +225,15 @@ class PegInHoleEnv(gym.Env):
         if not np.array_equal(self._action_stiffness, controller.stiffness):
             controller.set_stiffness(self._action_stiffness)
 
-    def _end_step(self, peak_force: float, mean_force: float, diverged: bool):
-        """Reward, termination and observation after the agent step's ticks: ``peak_force``
-        and ``mean_force`` of the measured tip force [N] over them, ``diverged`` if the
-        physics blew up."""
+    def finish_step(self, stats: TickStats):
+        """After an agent step's ticks (``stats``: the loop's :class:`~pih_gym.loop.TickStats`,
+        this env's entry is its loop row's): reward, termination and observation; returns
+        ``step``'s 5-tuple. Uses the peak and mean measured tip force [N] over the ticks and
+        whether the physics blew up."""
+        row = self.loop.index
+        peak_force = float(stats.peak_force[row])
+        mean_force = float(stats.mean_force[row])
+        diverged = bool(stats.diverged[row])
         cfg = self.config
         self._steps += 1
         self._max_force = max(self._max_force, peak_force)
@@ -249,13 +289,12 @@ class PegInHoleEnv(gym.Env):
 
     # ------------------------------------------------------------------ internals
     def _rebuild(self, clearance_m: float) -> None:
-        """A new plant (and controller) for another hole clearance; same robot, same start."""
+        """A new plant for another hole clearance (same robot: the controller row is kept),
+        same start."""
         cfg = self.config
         scene = dataclasses.replace(cfg.scene, clearance_m=clearance_m)  # validates the value
         self.close()
-        self.loop = ClosedLoop(scene, cfg.controller, cfg.sensor,
-                               stiffness=cfg.action.to_stiffness(np.zeros(cfg.action.size)),
-                               admittance_controller=self.loop.controller)
+        self.loop.replace_plant(scene)
 
     def _reset_episode_state(self) -> None:
         self._steps = 0
@@ -356,97 +395,6 @@ class PegInHoleEnv(gym.Env):
             "diverged": bool(self._diverged),
             "mujoco_warnings": self.loop.plant.warning_counts(),
         }
-
-
-@dataclass
-class TickStats:
-    """What the env needs from the ticks of one agent step, per env (n,)."""
-
-    peak_force: np.ndarray  # largest measured tip force |f| [N]
-    mean_force: np.ndarray  # its mean over the ticks run [N]
-    diverged: np.ndarray  # bool: the physics blew up (the remaining ticks were not run)
-
-
-@numba.njit(cache=True)
-def _vertical_commands(active, ticks, ts, t0, start_z, final_z, speed, hold, cmd_pos,
-                       cmd_twist):
-    """:class:`VerticalApproach` of every active env at its time ``t = ticks·Ts − t0``:
-    ``z = max(z0 − speed (t − hold), z_final)`` after ``hold``, twist ``−speed`` while moving
-    (the same float operations as the class, so the same bits)."""
-    for i in range(ticks.shape[0]):
-        if not active[i]:
-            continue
-        t = ticks[i] * ts - t0[i]
-        cmd_twist[i, 2] = 0.0
-        cmd_pos[i, 2] = start_z[i]
-        if t > hold[i]:
-            z = start_z[i] - speed[i] * (t - hold[i])
-            if z > final_z[i]:
-                cmd_twist[i, 2] = -speed[i]
-            cmd_pos[i, 2] = max(z, final_z[i])
-
-
-@numba.njit(cache=True)
-def _accumulate_force(active, wrench, peak, total, count):
-    """Peak, sum and count of ``|f|`` of the active envs' tip wrenches (n, 6)."""
-    for i in range(wrench.shape[0]):
-        if not active[i]:
-            continue
-        f = np.sqrt(wrench[i, 0] * wrench[i, 0] + wrench[i, 1] * wrench[i, 1]
-                    + wrench[i, 2] * wrench[i, 2])
-        peak[i] = max(peak[i], f)
-        total[i] += f
-        count[i] += 1
-
-
-def run_agent_ticks(envs: list[PegInHoleEnv], batch: BatchedAdmittanceController,
-                    plants: PlantBatch, stepping: np.ndarray) -> TickStats:
-    """Run ``control_steps_per_action`` ticks of the envs with ``stepping[i]`` in lock-step:
-    per tick one compiled read of all their plants, one batched controller call, then the
-    physics of each plant (``plants``, bound here to the envs' plants).
-
-    ``envs[i]``'s controller must be row ``i`` of ``batch``. Each env's vertical command is
-    evaluated exactly as :class:`VerticalApproach` does, at its own episode time. An env whose
-    physics diverges stops ticking (as a lone env's step loop stops).
-    """
-    n = len(envs)
-    cfg = envs[0].config
-    ts = cfg.controller.sampling_time_s
-    q, v, reading = np.zeros((n, 6)), np.zeros((n, 6)), np.zeros((n, 6))
-    cmd_pos, cmd_rot, cmd_twist = np.zeros((n, 3)), np.zeros((n, 3, 3)), np.zeros((n, 6))
-    start_z, final_z, speed, hold, t0 = (np.zeros(n) for _ in range(5))
-    ticks = np.zeros(n, dtype=np.int64)
-    for i, env in enumerate(envs):
-        a = env._approach
-        if a is not None:
-            cmd_pos[i], cmd_rot[i] = a.start_position, a.rotation
-            start_z[i], final_z[i], speed[i], hold[i] = (a.start_position[2], a.final_z_m,
-                                                         a.speed_m_s, a.hold_s)
-        t0[i], ticks[i] = env._t0, env.loop.ticks
-    active = np.array(stepping, dtype=bool)
-    peak, total = np.zeros(n), np.zeros(n)
-    count = np.zeros(n, dtype=np.int64)
-    diverged = np.zeros(n, dtype=bool)
-    plants.bind([env.loop.plant for env in envs])
-    stepped = [int(i) for i in np.flatnonzero(active)]
-    index = stepped
-    wrench = batch.commands.wrench
-    torques = batch.torques
-    for _ in range(cfg.control_steps_per_action):
-        if not index:
-            break
-        _vertical_commands(active, ticks, ts, t0, start_z, final_z, speed, hold, cmd_pos,
-                           cmd_twist)
-        plants.read_robot_interface(active, q, v, reading)
-        batch.tick(q, v, reading, cmd_pos, cmd_rot, cmd_twist, active)
-        ticks += active
-        if plants.step(torques, active, index, diverged):
-            active &= ~diverged
-            index = [i for i in index if active[i]]
-        _accumulate_force(active, wrench, peak, total, count)
-    for i in stepped:
-        envs[i].loop.ticks = int(ticks[i])
-    return TickStats(peak, total / np.maximum(count, 1), diverged)
 
 
 def _flatten(config: PegInHoleConfig) -> dict[str, Any]:

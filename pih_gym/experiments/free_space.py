@@ -45,7 +45,7 @@ def free_space_loop(
 ) -> tuple[ClosedLoop, PoseCommand]:
     """A loop with the tip ``height_m`` above a flat plate, held still for ``settle_ticks``
     (tare, observer settling); returns it and the hold command."""
-    loop = ClosedLoop(FREE_SPACE, controller, stiffness=stiffness)
+    loop = ClosedLoop.alone(FREE_SPACE, controller, stiffness=stiffness)
     _, rotation = loop.start_pose()
     hx, hy, hz = FREE_SPACE.nominal_hole_position_m
     robot = loop.controller.robot

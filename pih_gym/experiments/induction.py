@@ -132,7 +132,7 @@ def run_induction(
     """Simulate one matrix at one friction coefficient; recorded every 10 ms."""
     config = config or InductionConfig()
     scene = dataclasses.replace(config.scene, friction=mu)
-    loop = ClosedLoop(scene, config.controller, stiffness=matrix.stiffness)
+    loop = ClosedLoop.alone(scene, config.controller, stiffness=matrix.stiffness)
     surface_z = scene.nominal_hole_position_m[2]
     _, rotation = loop.start_pose()
     # Start above the plate's centre, offset so that the induced motion stays on the plate.

@@ -100,7 +100,7 @@ def _tracking(config: ControllerConfig) -> Figures:
 def _plate(config: ControllerConfig) -> Figures:
     """Press a flat plate (15 N design force), then slide in +y at 10 mm/s: contact normal
     force [N] and moment about y [N·m] statistics (``Plant.contact_summary``)."""
-    loop = ClosedLoop(PLATE, config, stiffness=np.diag(st.PAPER_DIAGONAL))
+    loop = ClosedLoop.alone(PLATE, config, stiffness=np.diag(st.PAPER_DIAGONAL))
     _, rotation = loop.start_pose()
     hx, hy, surface_z = PLATE.nominal_hole_position_m
     loop.reset(qpos=loop.controller.robot.inverse_kinematics(

@@ -26,9 +26,9 @@ from numba.typed import List
 from pih_gym.sim.plant import (
     DIVERGED_JOINT_SPEED_RAD_S,
     Plant,
-    _prepare_step,
-    _sensor_reading,
-    _state_is_bad,
+    prepare_step,
+    sensor_reading,
+    state_is_bad,
 )
 
 
@@ -50,14 +50,14 @@ def _read_interfaces(active, qpos, qvel, sensordata, adr, noise_block, noise_nex
                 noisy = True
         if noisy:
             row = noise_next[i]
-            _sensor_reading(sensordata[i], adr[i, 0], adr[i, 1], noise_block[i][row[0]], std,
-                            bias[i], reading_out[i])
+            sensor_reading(sensordata[i], adr[i, 0], adr[i, 1], noise_block[i][row[0]], std,
+                           bias[i], reading_out[i])
             row[0] += 1
             if row[0] == noise_block[i].shape[0]:
                 spent += 1
         else:
-            _sensor_reading(sensordata[i], adr[i, 0], adr[i, 1], None, std, bias[i],
-                            reading_out[i])
+            sensor_reading(sensordata[i], adr[i, 0], adr[i, 1], None, std, bias[i],
+                           reading_out[i])
     return spent
 
 
@@ -67,8 +67,8 @@ def _prepare_steps(active, torques, limits, ctrl, qpos, qvel, qpos_saved, qvel_s
     ``torques`` into ``ctrl``, save the state. Returns the first plant whose torques are not
     finite (nothing is changed from it on), or −1."""
     for i in range(active.shape[0]):
-        if active[i] and not _prepare_step(torques[i], limits[i], ctrl[i], qpos[i], qvel[i],
-                                           qpos_saved[i], qvel_saved[i]):
+        if active[i] and not prepare_step(torques[i], limits[i], ctrl[i], qpos[i], qvel[i],
+                                          qpos_saved[i], qvel_saved[i]):
             return i
     return -1
 
@@ -81,7 +81,7 @@ def _states_bad(active, qpos, qvel, speed_limit, bad):
     any_bad = False
     for i in range(active.shape[0]):
         if active[i] and not bad[i]:
-            bad[i] = _state_is_bad(qpos[i], qvel[i], speed_limit)
+            bad[i] = state_is_bad(qpos[i], qvel[i], speed_limit)
         any_bad = any_bad or bad[i]
     return any_bad
 
@@ -113,20 +113,21 @@ class PlantBatch:
                 a is b for a, b in zip(plants, self.plants, strict=True)):
             return self
         self.plants = list(plants)
-        p = self.plants
-        self._qpos = _typed([x._qpos for x in p])
-        self._qvel = _typed([x._qvel for x in p])
-        self._ctrl = _typed([x._ctrl for x in p])
-        self._sensordata = _typed([x._sensordata for x in p])
-        self._adr = np.array([[x._force_adr, x._torque_adr] for x in p], dtype=np.int64)
-        self._noise_block = _typed([x._noise_block for x in p])
-        self._noise_next = _typed([x._noise_next for x in p])
-        self._noise_std = _typed([x._noise_std for x in p])
-        self._bias = _typed([x._bias for x in p])
-        self._limits = _typed([x._torque_limits for x in p])
-        self._qpos_saved = _typed([x._qpos_saved for x in p])
-        self._qvel_saved = _typed([x._qvel_saved for x in p])
-        self._bad = np.zeros(len(p), dtype=bool)
+        views = [plant.tick_views() for plant in self.plants]
+        self._qpos = _typed([x.qpos for x in views])
+        self._qvel = _typed([x.qvel for x in views])
+        self._ctrl = _typed([x.ctrl for x in views])
+        self._sensordata = _typed([x.sensordata for x in views])
+        self._adr = np.array([[x.force_adr, x.torque_adr] for x in views], dtype=np.int64)
+        self._noise_block = _typed([x.noise_block for x in views])
+        self._noise_next = _typed([x.noise_next for x in views])
+        self._noise_std = _typed([x.noise_std for x in views])
+        self._bias = _typed([x.bias for x in views])
+        self._limits = _typed([x.torque_limits for x in views])
+        self._qpos_saved = _typed([x.qpos_saved for x in views])
+        self._qvel_saved = _typed([x.qvel_saved for x in views])
+        self._warnings = [x.instability_warnings for x in views]
+        self._bad = np.zeros(len(views), dtype=bool)
         return self
 
     def __getstate__(self) -> dict:
@@ -140,7 +141,7 @@ class PlantBatch:
                             self._noise_block, self._noise_next, self._noise_std, self._bias,
                             q_out, v_out, reading_out):
             for plant in self.plants:
-                plant._refill_noise_if_spent()
+                plant.refill_noise_if_spent()
 
     def step(self, torques: np.ndarray, active: np.ndarray, index: Sequence[int],
              diverged: np.ndarray) -> bool:
@@ -159,14 +160,15 @@ class PlantBatch:
             if plant.diverged:
                 diverged[i] = any_diverged = True
                 continue
-            warnings_before = plant._badqacc.number
+            warnings = self._warnings[i]
+            warnings_before = warnings.number
             mujoco.mj_step(plant.model, plant.data, plant.substeps)
-            if plant._badqacc.number > warnings_before:
+            if warnings.number > warnings_before:
                 self._bad[i] = True
         if _states_bad(active, self._qpos, self._qvel, DIVERGED_JOINT_SPEED_RAD_S, self._bad):
             for i in np.flatnonzero(self._bad):
                 if not self.plants[i].diverged:
-                    self.plants[i]._restore_after_divergence()
+                    self.plants[i].restore_after_divergence()
                 diverged[i] = any_diverged = True
             self._bad[:] = False
         return any_diverged

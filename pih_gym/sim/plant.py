@@ -17,6 +17,7 @@ the child (tool), whose change is ``−w``, and the plant flips that sign.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numba
@@ -48,7 +49,7 @@ NOISE_BLOCK_READINGS = 64
 
 
 @numba.njit(cache=True)
-def _prepare_step(tau, limits, ctrl, qpos, qvel, qpos_saved, qvel_saved):
+def prepare_step(tau, limits, ctrl, qpos, qvel, qpos_saved, qvel_saved):
     """Saturate ``tau`` into ``ctrl`` and save the state; False if ``tau`` is not finite."""
     for k in range(tau.shape[0]):
         if not np.isfinite(tau[k]):
@@ -61,7 +62,7 @@ def _prepare_step(tau, limits, ctrl, qpos, qvel, qpos_saved, qvel_saved):
 
 
 @numba.njit(cache=True)
-def _state_is_bad(qpos, qvel, speed_limit):
+def state_is_bad(qpos, qvel, speed_limit):
     """Any non-finite joint value, or a joint speed above ``speed_limit``: one pass."""
     for k in range(qpos.shape[0]):
         if not np.isfinite(qpos[k]):
@@ -77,11 +78,11 @@ def _read_interface(qpos, qvel, sensordata, force_adr, torque_adr, noise, noise_
                     q_out, v_out, reading_out):
     q_out[:] = qpos
     v_out[:] = qvel
-    _sensor_reading(sensordata, force_adr, torque_adr, noise, noise_std, bias, reading_out)
+    sensor_reading(sensordata, force_adr, torque_adr, noise, noise_std, bias, reading_out)
 
 
 @numba.njit(cache=True)
-def _sensor_reading(sensordata, force_adr, torque_adr, noise, noise_std, bias, out):
+def sensor_reading(sensordata, force_adr, torque_adr, noise, noise_std, bias, out):
     """``out = −[force, torque] + noise · std + bias`` (``noise`` None: no noise)."""
     for k in range(3):
         out[k] = -sensordata[force_adr + k]
@@ -91,6 +92,28 @@ def _sensor_reading(sensordata, force_adr, torque_adr, noise, noise_std, bias, o
             out[k] += noise[k] * noise_std[k]
     for k in range(6):
         out[k] += bias[k]
+
+
+class TickViews(NamedTuple):
+    """Live views of what one control tick of a :class:`Plant` reads and writes
+    (:meth:`Plant.tick_views`): for code that reads and steps several plants in one compiled
+    call (:class:`~pih_gym.sim.batch.PlantBatch`). Writing into the arrays changes the plant;
+    the views stay valid until the plant is unpickled (a copy has its own)."""
+
+    qpos: np.ndarray  # MjData.qpos (6,)
+    qvel: np.ndarray  # MjData.qvel (6,)
+    ctrl: np.ndarray  # MjData.ctrl (6,): the saturated torques of the step
+    sensordata: np.ndarray  # MjData.sensordata
+    force_adr: int  # address of the wrist force in ``sensordata``
+    torque_adr: int  # address of the wrist torque
+    noise_block: np.ndarray  # (NOISE_BLOCK_READINGS, 6) standard normal draws
+    noise_next: np.ndarray  # (1,) int64: the next unused row of ``noise_block``
+    noise_std: np.ndarray  # (6,) wrist noise std per channel
+    bias: np.ndarray  # (6,) wrist bias
+    torque_limits: np.ndarray  # (6,) motor torque limits [N·m]
+    qpos_saved: np.ndarray  # the state before the last step (restored on divergence)
+    qvel_saved: np.ndarray
+    instability_warnings: mujoco.MjWarningStat  # live counter of MuJoCo's BADQACC warning
 
 
 @dataclass(frozen=True)
@@ -200,6 +223,13 @@ class Plant:
         self.__dict__.update(attributes)
         self._bind_data()
 
+    def tick_views(self) -> TickViews:
+        """The arrays :meth:`read_robot_interface` and :meth:`step` work on (live views)."""
+        return TickViews(self._qpos, self._qvel, self._ctrl, self._sensordata,
+                         int(self._force_adr), int(self._torque_adr), self._noise_block,
+                         self._noise_next, self._noise_std, self._bias, self._torque_limits,
+                         self._qpos_saved, self._qvel_saved, self._badqacc)
+
     @staticmethod
     def robot_description(scene: SceneConfig | None = None) -> str:
         """MJCF text of the robot alone (arm, sensor, tool, peg): the controller's model source."""
@@ -235,22 +265,23 @@ class Plant:
         tau = joint_torques
         if not (isinstance(tau, np.ndarray) and tau.dtype == np.float64 and tau.shape == (6,)):
             tau = np.asarray(joint_torques, dtype=float)
-        if tau.shape != (6,) or not _prepare_step(tau, self._torque_limits, self._ctrl,
-                                                  self._qpos, self._qvel, self._qpos_saved,
-                                                  self._qvel_saved):
+        if tau.shape != (6,) or not prepare_step(tau, self._torque_limits, self._ctrl,
+                                                 self._qpos, self._qvel, self._qpos_saved,
+                                                 self._qvel_saved):
             raise ValueError(f"joint_torques must be 6 finite values, got {joint_torques!r}")
         if self.diverged:
             return False
         warnings_before = self._badqacc.number
         mujoco.mj_step(self.model, self.data, self.substeps)  # the sub-steps, in C
-        if self._badqacc.number > warnings_before or _state_is_bad(
+        if self._badqacc.number > warnings_before or state_is_bad(
                 self._qpos, self._qvel, DIVERGED_JOINT_SPEED_RAD_S):
-            self._restore_after_divergence()
+            self.restore_after_divergence()
             return False
         return True
 
-    def _restore_after_divergence(self) -> None:
-        """Mark the plant diverged and go back to the state saved before the step."""
+    def restore_after_divergence(self) -> None:
+        """Mark the plant diverged and go back to the state saved before the step (what
+        :meth:`step` does on a divergence; public for a batch that steps the plant)."""
         self.diverged = True
         self._qpos[:], self._qvel[:] = self._qpos_saved, self._qvel_saved
         self.data.qacc[:] = 0.0
@@ -327,8 +358,8 @@ class Plant:
         if out is None:
             out = np.empty(6)
         noise = self._noise_block[self._noise_next[0]] if self._noisy else None
-        _sensor_reading(self._sensordata, self._force_adr, self._torque_adr, noise,
-                        self._noise_std, self._bias, out)
+        sensor_reading(self._sensordata, self._force_adr, self._torque_adr, noise,
+                       self._noise_std, self._bias, out)
         if self._noisy:
             self._advance_noise()
         return out
@@ -347,9 +378,9 @@ class Plant:
     def _advance_noise(self) -> None:
         """One reading's draws used: the next row, or a new block when this one is spent."""
         self._noise_next[0] += 1
-        self._refill_noise_if_spent()
+        self.refill_noise_if_spent()
 
-    def _refill_noise_if_spent(self) -> None:
+    def refill_noise_if_spent(self) -> None:
         """A new block when every row of this one has been used (a :class:`PlantBatch`
         advances the row in compiled code and calls this after)."""
         if self._noise_next[0] == NOISE_BLOCK_READINGS:

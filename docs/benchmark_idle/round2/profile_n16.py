@@ -1,49 +1,53 @@
 """Where the per-env tick of ``BatchedPegInHole(16)`` goes (CPU µs per env tick).
 
 Run as ``python docs/benchmark_idle/round2/profile_n16.py``. It times an instrumented copy of
-``run_agent_ticks``, with a timer between each of its calls (the copy is made from the
-source; an assertion fails if the source no longer has the lines it instruments), plus the
-env's per-agent-step code. It takes 20 agent steps from the pressed state, median of 3, with
+``BatchedLoop.run`` (``pih_gym/loop.py``: an agent step's ticks), with a timer between each of
+its calls (the copy is made from the source; an assertion fails if the source no longer has
+the lines it instruments), plus the env's per-agent-step code (``apply_action``,
+``finish_step``). It takes 20 agent steps from the pressed state, median of 3, with
 a constant K and with a new random K every step. The figures are in docs/benchmark.md.
 """
 
 from __future__ import annotations
 
 import inspect
+import textwrap
 import time
 
 import numpy as np
 
-import pih_gym.envs.peg_in_hole as single
 import pih_gym.envs.vector as vector
+import pih_gym.loop as loop
 from pih_gym.envs.peg_in_hole import PegInHoleEnv
 
 LOOP_PARTS = ("vertical commands", "plant reads", "controller", "plant steps", "force stats")
-TIMERS = [
-    ("        _vertical_commands(", "        _t = _pc()\n        _vertical_commands("),
+TIMERS = [  # (a line of the dedented method, what it becomes)
+    ("        vertical_approach_commands(",
+     "        _t = _pc()\n        vertical_approach_commands("),
     ("        plants.read_robot_interface(",
      "        _t1 = _pc(); T['vertical commands'] += _t1 - _t\n"
      "        plants.read_robot_interface("),
-    ("        batch.tick(",
-     "        _t2 = _pc(); T['plant reads'] += _t2 - _t1\n        batch.tick("),
+    ("        controller.tick(",
+     "        _t2 = _pc(); T['plant reads'] += _t2 - _t1\n        controller.tick("),
     ("        ticks += active\n",
      "        _t3 = _pc(); T['controller'] += _t3 - _t2\n        ticks += active\n"),
     ("        _accumulate_force(",
      "        _t4 = _pc(); T['plant steps'] += _t4 - _t3\n        _accumulate_force("),
-    ("    for i in stepped:", "        T['force stats'] += _pc() - _t4\n    for i in stepped:"),
+    ("    return TickStats(", "        T['force stats'] += _pc() - _t4\n    return TickStats("),
 ]
 T: dict[str, float] = dict.fromkeys(LOOP_PARTS, 0.0)
 
 
 def instrument() -> None:
-    source = inspect.getsource(single.run_agent_ticks)
+    source = textwrap.dedent(inspect.getsource(loop.BatchedLoop.run))
     for anchor, replacement in TIMERS:
-        assert anchor in source, f"run_agent_ticks changed: {anchor.strip()!r} not found"
+        assert anchor in source, f"BatchedLoop.run changed: {anchor.strip()!r} not found"
         source = source.replace(anchor, replacement)
-    namespace = dict(single.__dict__, _pc=time.process_time, T=T)
-    exec(source, namespace)  # a measurement copy of the package's own function
-    vector.run_agent_ticks = namespace["run_agent_ticks"]
-    for name, key in (("_begin_step", "env: action -> K"), ("_end_step", "env: reward, obs, info")):
+    namespace = dict(loop.__dict__, _pc=time.process_time, T=T)
+    exec(source, namespace)  # a measurement copy of the package's own method
+    loop.BatchedLoop.run = namespace["run"]
+    for name, key in (("apply_action", "env: action -> K"),
+                      ("finish_step", "env: reward, obs, info")):
         original = getattr(PegInHoleEnv, name)
 
         def timed(*args, _original=original, _key=key, **kwargs):
