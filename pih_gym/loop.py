@@ -59,10 +59,8 @@ class BatchedLoop:
     docstring). Build it with :meth:`build`, or from plants and a controller of as many rows.
 
     Attributes:
-        plants: the plants, row by row (:meth:`ClosedLoop.replace_plant` swaps one).
         controller: the batched controller.
-        rows: the :class:`ClosedLoop` view of each row.
-        ticks: controller ticks of each row since its reset (n,) int64.
+        rows: the :class:`ClosedLoop` of each row (its plant, controller row, tick count).
         plant_batch: the :class:`PlantBatch` the agent-step ticks read and step the plants
             through (bound to :attr:`plants` at every :meth:`run`).
     """
@@ -72,10 +70,8 @@ class BatchedLoop:
         if n != controller.num_envs:
             raise ValueError(f"{n} plants for a controller of {controller.num_envs} rows")
         self.num_envs = n
-        self.plants = list(plants)
         self.controller = controller
         self.controller_config = controller.config
-        self.ticks = np.zeros(n, dtype=np.int64)
         self.plant_batch = PlantBatch()
         # Each row's vertical approach as arrays (VerticalApproach's fields), for the kernel.
         self._has_approach = np.zeros(n, dtype=bool)
@@ -85,9 +81,15 @@ class BatchedLoop:
         self._cmd_twist = np.zeros((n, 6))
         # The robot interface of a tick, read into these (no allocation per tick).
         self._q, self._v, self._reading = (np.zeros((n, 6)) for _ in range(3))
-        self.rows = [ClosedLoop(self, i) for i in range(n)]
+        self._ticks = np.zeros(n, dtype=np.int64)  # the rows' tick counts while run() runs
+        self.rows = [ClosedLoop(self, i, plant) for i, plant in enumerate(plants)]
         for row in self.rows:
             row.reset()
+
+    @property
+    def plants(self) -> list[Plant]:
+        """The rows' plants (a new list; :meth:`ClosedLoop.replace_plant` swaps one)."""
+        return [row.plant for row in self.rows]
 
     @classmethod
     def build(
@@ -144,10 +146,14 @@ class BatchedLoop:
         q, v, reading = self._q, self._v, self._reading
         cmd_pos, cmd_rot, cmd_twist = self._cmd_pos, self._cmd_rot, self._cmd_twist
         start_s, start_z, final_z = self._start_s, self._start_z, self._final_z
-        speed, hold, ticks = self._speed, self._hold, self.ticks
+        speed, hold, ticks = self._speed, self._hold, self._ticks
         wrench = controller.commands.wrench
         torques = controller.torques
         index = [int(i) for i in np.flatnonzero(active)]
+        stepped = index
+        rows = self.rows
+        for i in stepped:
+            ticks[i] = rows[i].ticks
         for _ in range(num_ticks):
             if not index:
                 break
@@ -160,22 +166,24 @@ class BatchedLoop:
                 active &= ~diverged
                 index = [i for i in index if active[i]]
             _accumulate_force(active, wrench, peak, total, count)
+        for i in stepped:
+            rows[i].ticks = int(ticks[i])
         return TickStats(peak, total / np.maximum(count, 1), diverged)
 
 
 class ClosedLoop:
-    """Row ``index`` of a :class:`BatchedLoop`: one plant and one controller row (a view);
-    :meth:`tick` advances both by one control period. Built by the batch (its
-    :attr:`~BatchedLoop.rows`); a loop alone is :meth:`alone`."""
+    """Row ``index`` of a :class:`BatchedLoop`: its plant, its controller (a row of the
+    batched controller) and its tick count; :meth:`tick` advances both by one control period
+    under any command. Built by the batch (its :attr:`~BatchedLoop.rows`); a loop alone is
+    :meth:`alone`."""
 
-    def __init__(self, batch: BatchedLoop, index: int) -> None:
+    def __init__(self, batch: BatchedLoop, index: int, plant: Plant) -> None:
         self.batch = batch
         self.index = int(index)
+        self.plant = plant
         self.controller: AdmittanceController = batch.controller.controllers[self.index]
         self.controller_config = batch.controller_config
-        self._ts = self.controller_config.sampling_time_s
-        self._ticks = batch.ticks  # the batch's array (not a view of it: a view would
-        # come back from pickling as a copy)
+        self.ticks = 0  # controller ticks since reset
         self._only = np.zeros(batch.num_envs, dtype=bool)  # run() of this row alone
         self._only[self.index] = True
         # The robot interface of one tick, read into these buffers (no allocation per tick).
@@ -196,42 +204,28 @@ class ClosedLoop:
         seeded with ``seed``, its controller with the initial ``stiffness``), reset."""
         return BatchedLoop.build(1, scene, controller, sensor, stiffness, [seed]).rows[0]
 
-    @property
-    def plant(self) -> Plant:
-        return self.batch.plants[self.index]
-
     def replace_plant(self, scene: SceneConfig) -> Plant:
         """A new plant of ``scene`` for this row (same sensor, e.g. another hole clearance;
         the robot must be the same: the controller row is kept), reset; returns it."""
         old = self.plant
-        plant = Plant(scene, old.sensor, old.sampling_time_s)
-        self.batch.plants[self.index] = plant
+        self.plant = Plant(scene, old.sensor, old.sampling_time_s)
         self.reset()
-        return plant
+        return self.plant
 
     @property
     def scene(self) -> SceneConfig:
         return self.plant.scene
 
     @property
-    def ticks(self) -> int:
-        """Controller ticks since reset."""
-        return int(self._ticks[self.index])
-
-    @ticks.setter
-    def ticks(self, value: int) -> None:
-        self._ticks[self.index] = value
-
-    @property
     def time_s(self) -> float:
         """Controller time since reset [s] (ticks × Ts)."""
-        return int(self._ticks[self.index]) * self._ts
+        return self.ticks * self.controller_config.sampling_time_s
 
     def reset(self, qpos: np.ndarray | None = None, seed: int | None = None) -> None:
         plant = self.plant
         plant.reset(qpos, seed)
         self.controller.reset(plant.joint_positions())
-        self._ticks[self.index] = 0
+        self.ticks = 0
 
     def start_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Tip pose the controller believes it is at (its model at the measured joints)."""
@@ -243,7 +237,7 @@ class ClosedLoop:
         plant = self.plant
         plant.read_robot_interface(self._q, self._v, self._reading)
         tau = self.controller.tick(self._q, self._v, self._reading, command)
-        self._ticks[self.index] += 1
+        self.ticks += 1
         return plant.step(tau)
 
     def set_approach(self, approach: VerticalApproach, start_s: float) -> None:

@@ -77,8 +77,9 @@ def test_a_loop_row_pickles_with_its_batch():
     copy = pickle.loads(pickle.dumps(loop))
     assert copy.ticks == 5 and copy.batch.rows[0] is copy
     copy.run(3)
-    assert copy.ticks == copy.batch.ticks[0] == 8 and loop.ticks == 5
-    np.testing.assert_array_equal(copy.plant.data.qpos, copy.batch.plants[0].data.qpos)
+    assert copy.ticks == 8 and loop.ticks == 5
+    assert copy.batch.plants == [copy.plant] and copy.plant is not loop.plant
+    assert copy.plant.time_s == pytest.approx(copy.time_s)  # the copy's own plant stepped
 
 
 def test_run_refuses_rows_without_an_approach_and_envs_a_loop_of_another_config():
