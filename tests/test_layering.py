@@ -22,16 +22,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "pih_gym"
 
 #: (module path relative to the package, the offending source text) still to be fixed.
-KNOWN: set[tuple[str, str]] = {
-    ("evaluation.py", "env._t0"),
-    ("evaluation.py", "getattr(env, '_approach', None)"),
-    ("training/callbacks.py", "from pih_gym.training.checkpoints import _fsync_path"),
-    ("training/callbacks.py", "from pih_gym.training.checkpoints import _rename"),
-    ("training/curves.py", "from pih_gym.plots import _pyplot"),
-    # dependency arrows
-    ("evaluation.py", "import pih_gym.sweep"),
-    ("plots.py", "import pih_gym.experiments"),
-}
+KNOWN: set[tuple[str, str]] = set()
 
 #: Module prefix → top-level packages it must not import (the arrows of DESIGN.md).
 FORBIDDEN_IMPORTS: dict[str, tuple[str, ...]] = {
