@@ -22,41 +22,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "pih_gym"
 
 #: (module path relative to the package, the offending source text) still to be fixed.
-KNOWN: set[tuple[str, str]] = {
-    ("bench.py", "twin._plants"),
-    ("bench.py", "timed._terminations"),
-    ("bench.py", "timed._truncations"),
-    ("control/controller.py", "self._batch._tick"),
-    ("envs/peg_in_hole.py", "env._approach"),
-    ("envs/peg_in_hole.py", "env._t0"),
-    ("envs/vector.py", "self.envs[i]._approach"),
-    ("envs/vector.py", "self.envs[i]._begin_step"),
-    ("envs/vector.py", "self.envs[i]._end_step"),
-    ("envs/vector.py", "self.venv._observations"),
-    ("envs/vector.py", "self.venv._started"),
-    ("envs/vector.py", "self.venv._step_envs"),
-    ("sim/batch.py", "from pih_gym.sim.plant import _prepare_step"),
-    ("sim/batch.py", "from pih_gym.sim.plant import _sensor_reading"),
-    ("sim/batch.py", "from pih_gym.sim.plant import _state_is_bad"),
-    ("sim/batch.py", "x._qpos"),
-    ("sim/batch.py", "x._qvel"),
-    ("sim/batch.py", "x._ctrl"),
-    ("sim/batch.py", "x._sensordata"),
-    ("sim/batch.py", "x._force_adr"),
-    ("sim/batch.py", "x._torque_adr"),
-    ("sim/batch.py", "x._noise_block"),
-    ("sim/batch.py", "x._noise_next"),
-    ("sim/batch.py", "x._noise_std"),
-    ("sim/batch.py", "x._bias"),
-    ("sim/batch.py", "x._torque_limits"),
-    ("sim/batch.py", "x._qpos_saved"),
-    ("sim/batch.py", "x._qvel_saved"),
-    ("sim/batch.py", "plant._refill_noise_if_spent"),
-    ("sim/batch.py", "plant._badqacc"),
-    ("sim/batch.py", "self.plants[i]._restore_after_divergence"),
-    # dependency arrows
-    ("envs/vector.py", "import stable_baselines3"),
-}
+KNOWN: set[tuple[str, str]] = set()
 
 #: Module prefix → top-level packages it must not import (the arrows of DESIGN.md).
 FORBIDDEN_IMPORTS: dict[str, tuple[str, ...]] = {
