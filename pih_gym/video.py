@@ -21,7 +21,6 @@ Headless machines need ``MUJOCO_GL=egl`` (or ``osmesa``) and its system librarie
 from __future__ import annotations
 
 import argparse
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -155,7 +154,7 @@ def record_episode(policy: str | Path, peg_mm: int, offset_mm: tuple[float, floa
         agent = load_policy(policy, env)
         obs, info = env.reset(seed=int(seed), options={"hole_offset": (1e-3 * offset[0],
                                                                        1e-3 * offset[1])})
-        camera = _render(env)
+        camera = env.render()
         title = (f"{policy} — {peg_mm} mm peg, hole error ({offset[0]:g}, {offset[1]:g}) mm, "
                  f"μ = {info['friction']:g}, seed {seed}")
         figure = _Figure(camera, config.max_episode_s, title)
@@ -176,7 +175,7 @@ def record_episode(policy: str | Path, peg_mm: int, offset_mm: tuple[float, floa
             series = {panel: np.array(values) for panel, values in rows.items()}
             status = (f"t = {info['sim_time_s']:5.2f} s   {_off_diagonal_text(info['stiffness'])}"
                       f"   peak |f| {info['max_force_n']:.0f} N   {outcome}")
-            return figure.draw(_render(env), np.array(times), series, status)
+            return figure.draw(env.render(), np.array(times), series, status)
 
         sample(obs, info)
         frames = 0
@@ -205,17 +204,6 @@ def record_episode(policy: str | Path, peg_mm: int, offset_mm: tuple[float, floa
     return VideoResult(path, frames, bool(info["is_success"]),
                        None if time_s is None else float(time_s), float(info["max_force_n"]),
                        1e3 * float(info["lateral_error_m"]))
-
-
-def _render(env: Any) -> np.ndarray:
-    try:
-        return env.render()
-    except Exception as exc:
-        if os.environ.get("MUJOCO_GL") or os.environ.get("DISPLAY"):
-            raise
-        raise RuntimeError("rendering needs an OpenGL backend: set MUJOCO_GL=egl (or osmesa) "
-                           "before starting Python, with its system libraries installed "
-                           f"({type(exc).__name__}: {exc})") from exc
 
 
 # ----------------------------------------------------------------------------- CLI

@@ -7,9 +7,9 @@
   the envs import no learner, the evaluation does not import the sweep package, the figures do
   not import the experiments that draw them.
 
-``KNOWN`` lists what is still left of the review of "One tick path and public layer
-interfaces"; it must equal what the source has (an entry fixed and not removed fails too), so
-it can only shrink.
+``KNOWN`` listed what the review of "One tick path and public layer interfaces" found; that
+issue emptied it. An entry may only be added with a comment that argues for it, and must equal
+what the source has (an entry fixed and not removed fails too).
 """
 
 from __future__ import annotations
@@ -28,7 +28,8 @@ KNOWN: set[tuple[str, str]] = set()
 FORBIDDEN_IMPORTS: dict[str, tuple[str, ...]] = {
     "control/": ("mujoco", "pih_gym.sim", "pih_gym.envs", "stable_baselines3", "torch"),
     "stiffness.py": ("mujoco", "pinocchio", "pih_gym.sim", "pih_gym.control", "pih_gym.envs"),
-    "envs/": ("stable_baselines3", "torch", "ray"),
+    "envs/": ("mujoco", "stable_baselines3", "torch", "ray"),
+    "loop.py": ("mujoco", "stable_baselines3", "torch"),
     "sim/": ("pih_gym.control", "pih_gym.envs", "stable_baselines3", "torch"),
     "evaluation": ("pih_gym.sweep",),
     "plots.py": ("pih_gym.experiments",),

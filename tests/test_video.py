@@ -67,3 +67,35 @@ def test_gymnasium_record_video_works_with_the_video_extra(tmp_path):
     env.close()
     videos = list((tmp_path / "videos").glob("*.mp4"))
     assert len(videos) == 1 and videos[0].stat().st_size > 1000
+
+
+def test_render_without_a_render_mode_warns_with_the_fix():
+    from pih_gym.envs.peg_in_hole import PegInHoleEnv
+
+    env = PegInHoleEnv(max_episode_s=0.1)
+    env.reset(seed=0)
+    with pytest.warns(UserWarning, match='render_mode="rgb_array"'):
+        assert env.render() is None
+    env.close()
+
+
+def test_headless_render_without_mujoco_gl_names_the_fix():
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import gymnasium as gym, pih_gym\n"
+            "env = gym.make('pih_gym/PegInHole-v0', render_mode='rgb_array')\n"
+            "env.reset(seed=0)\n"
+            "try:\n"
+            "    env.render()\n"
+            "except RuntimeError as exc:\n"
+            "    print('REFUSED', exc)\n")
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY", "WAYLAND_DISPLAY")}
+    env["PYTHONPATH"] = str(Path(__file__).resolve().parents[1])
+    result = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                            text=True, timeout=300)
+    assert "REFUSED" in result.stdout, result.stderr[-2000:]
+    assert "MUJOCO_GL=egl" in result.stdout

@@ -106,7 +106,6 @@ class PegInHoleEnv(gym.Env):
         self._start_q = robot.inverse_kinematics(self._start_position, self._start_rotation,
                                                  self.loop.plant.joint_positions())
         self._k_scale = cfg.action.entry_scales()[_UPPER]
-        self._viewer = None
         self._approach: VerticalApproach | None = None
         # The last action's K and the last K's eigenvalues and hunting width: a policy that
         # holds K (the analytic design, RCC) pays for them once, not every agent step.
@@ -264,27 +263,20 @@ class PegInHoleEnv(gym.Env):
         return self._observation(), reward, bool(success or failure), truncated, info
 
     def render(self):
+        """``rgb_array``: the close-up camera's image (needs ``MUJOCO_GL=egl`` or ``osmesa``
+        when headless); ``human``: MuJoCo's viewer, returns None. Without a render mode it
+        warns (naming the fix) and returns None, as Gymnasium's MuJoCo envs do."""
         if self.render_mode == "rgb_array":
             return self.loop.plant.render()
         if self.render_mode == "human":
-            import os
-
-            import mujoco.viewer
-
-            if self._viewer is None and not (os.environ.get("DISPLAY")
-                                             or os.environ.get("WAYLAND_DISPLAY")):
-                raise RuntimeError('render_mode="human" needs a display (DISPLAY or '
-                                   'WAYLAND_DISPLAY); use render_mode="rgb_array" headless')
-            if self._viewer is None:
-                self._viewer = mujoco.viewer.launch_passive(self.loop.plant.model,
-                                                            self.loop.plant.data)
-            self._viewer.sync()
+            self.loop.plant.show()
+            return None
+        gym.logger.warn('render() was called but the env has no render_mode: make it with '
+                        'gym.make(env_id, render_mode="rgb_array") for frames (headless: '
+                        'MUJOCO_GL=egl or osmesa) or render_mode="human" for MuJoCo\'s viewer')
         return None
 
     def close(self) -> None:
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
         self.loop.plant.close()
 
     # ------------------------------------------------------------------ internals

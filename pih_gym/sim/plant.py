@@ -203,6 +203,7 @@ class Plant:
         self.diverged = False
         self._renderer: mujoco.Renderer | None = None
         self._renderer_size = (0, 0)
+        self._viewer = None  # MuJoCo's passive viewer window, once shown
         self.reset()
 
     _DATA_VIEWS = ("_qpos", "_qvel", "_ctrl", "_sensordata", "_badqacc")
@@ -217,6 +218,7 @@ class Plant:
     def __getstate__(self) -> dict:
         attributes = {k: v for k, v in self.__dict__.items() if k not in self._DATA_VIEWS}
         attributes["_renderer"] = None
+        attributes["_viewer"] = None
         return attributes
 
     def __setstate__(self, attributes: dict) -> None:
@@ -431,20 +433,46 @@ class Plant:
 
     def render(self, width: int = 480, height: int = 360, camera: str = "closeup") -> np.ndarray:
         """An RGB image (height, width, 3) uint8 from a scene camera (needs an OpenGL backend:
-        set ``MUJOCO_GL=egl`` or ``osmesa`` when headless)."""
+        set ``MUJOCO_GL=egl`` or ``osmesa`` when headless; without one, ``RuntimeError``
+        saying so)."""
         if self._renderer is None or self._renderer_size != (width, height):
             if self._renderer is not None:
                 self._renderer.close()
-            self._renderer = mujoco.Renderer(self.model, height=height, width=width)
+                self._renderer = None
+            try:
+                self._renderer = mujoco.Renderer(self.model, height=height, width=width)
+            except mujoco.FatalError as exc:
+                raise RuntimeError(
+                    "rendering needs an OpenGL backend: set MUJOCO_GL=egl (or osmesa) in the "
+                    "environment before Python imports mujoco, with its system libraries "
+                    "installed (Debian: libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0); "
+                    f"MuJoCo said: {exc}") from exc
             self._renderer_size = (width, height)
         self._renderer.update_scene(self.data, camera=camera)
         return self._renderer.render().copy()
 
+    def show(self) -> None:
+        """Open MuJoCo's viewer on this plant (first call) and show the current state; needs a
+        display (``RuntimeError`` naming ``DISPLAY`` / ``WAYLAND_DISPLAY`` otherwise)."""
+        if self._viewer is None:
+            import os
+
+            import mujoco.viewer
+
+            if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+                raise RuntimeError('render_mode="human" needs a display (DISPLAY or '
+                                   'WAYLAND_DISPLAY); use render_mode="rgb_array" headless')
+            self._viewer = mujoco.viewer.launch_passive(self.model, self.data)
+        self._viewer.sync()
+
     def close(self) -> None:
-        """Release the offscreen renderer, if any."""
+        """Release the offscreen renderer and close the viewer, if any."""
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
 
     def contact_summary(self) -> ContactSummary:
         """Peg–plate contacts: count, deepest penetration, and their total wrench on the peg
