@@ -134,7 +134,7 @@ def record_episode(policy: str | Path, peg_mm: int, offset_mm: tuple[float, floa
     ``peg_mm`` peg with the hole error ``offset_mm`` [mm] and write it to ``out`` (``.mp4`` or
     ``.gif``), one frame every ``frame_every`` agent steps, played at ``fps`` (default: real
     time). ``env_kwargs`` override the env's config (e.g. ``{"max_episode_s": 60}``)."""
-    from pih_gym.evaluation import make_env
+    from pih_gym.evaluation import make_env, run_episode
     from pih_gym.policies import load_policy
 
     offset = tuple(float(v) for v in offset_mm)
@@ -152,16 +152,12 @@ def record_episode(policy: str | Path, peg_mm: int, offset_mm: tuple[float, floa
         if not (np.isfinite(fps) and fps > 0):
             raise ValueError(f"fps must be a positive number, got {fps!r}")
         agent = load_policy(policy, env)
-        obs, info = env.reset(seed=int(seed), options={"hole_offset": (1e-3 * offset[0],
-                                                                       1e-3 * offset[1])})
-        camera = env.render()
-        title = (f"{policy} — {peg_mm} mm peg, hole error ({offset[0]:g}, {offset[1]:g}) mm, "
-                 f"μ = {info['friction']:g}, seed {seed}")
-        figure = _Figure(camera, config.max_episode_s, title)
         times: list[float] = []
         rows: dict[str, list[tuple[float, float]]] = {panel: [] for panel in _PANELS}
+        state: dict[str, Any] = {"frames": 0}
 
-        def sample(obs: np.ndarray, info: dict[str, Any]) -> None:
+        def on_step(steps: int, obs: np.ndarray, info: dict[str, Any], terminated: bool,
+                    truncated: bool) -> None:
             wrench = unwrapped.loop.controller.wrench
             tilt = 1e3 * 0.05 * np.asarray(obs[9:11], dtype=float)  # obs scale 0.05 rad
             times.append(float(info["sim_time_s"]))
@@ -170,36 +166,28 @@ def record_episode(policy: str | Path, peg_mm: int, offset_mm: tuple[float, floa
             rows["tilt"].append((tilt[0], tilt[1]))
             rows["error"].append((1e3 * info["lateral_error_m"],
                                   1e3 * info["insertion_depth_m"]))
-
-        def frame(info: dict[str, Any], outcome: str) -> np.ndarray:
-            series = {panel: np.array(values) for panel, values in rows.items()}
+            state["info"] = info
+            if steps == 0:
+                title = (f"{policy} — {peg_mm} mm peg, hole error ({offset[0]:g}, "
+                         f"{offset[1]:g}) mm, μ = {info['friction']:g}, seed {seed}")
+                state["figure"] = _Figure(env.render(), config.max_episode_s, title)
+            elif steps % frame_every and not (terminated or truncated):
+                return
+            outcome = ("approaching" if steps == 0 else "inserted" if info["is_success"]
+                       else "failed" if info.get("failure") else
+                       "time limit" if truncated else "")
             status = (f"t = {info['sim_time_s']:5.2f} s   {_off_diagonal_text(info['stiffness'])}"
                       f"   peak |f| {info['max_force_n']:.0f} N   {outcome}")
-            return figure.draw(env.render(), np.array(times), series, status)
+            series = {panel: np.array(values) for panel, values in rows.items()}
+            writer.append_data(state["figure"].draw(env.render(), np.array(times), series,
+                                                    status))
+            state["frames"] += 1
 
-        sample(obs, info)
-        frames = 0
-        state, start, steps = None, True, 0
-        terminated = truncated = False
         with _writer(path, fps) as writer:
-            writer.append_data(frame(info, "approaching"))
-            frames += 1
-            while not (terminated or truncated):
-                action, state = agent.predict(obs, state=state, episode_start=np.array([start]),
-                                              deterministic=True)
-                start = False
-                obs, _, terminated, truncated, info = env.step(action)
-                steps += 1
-                sample(obs, info)
-                done = terminated or truncated
-                if steps % frame_every == 0 or done:
-                    outcome = ("inserted" if info["is_success"] else
-                               "failed" if info.get("failure") else
-                               "time limit" if truncated else "")
-                    writer.append_data(frame(info, outcome))
-                    frames += 1
+            run_episode(env, agent, offset, seed, on_step=on_step)
     finally:
         env.close()
+    info, frames = state["info"], state["frames"]
     time_s = info["insertion_time_s"]
     return VideoResult(path, frames, bool(info["is_success"]),
                        None if time_s is None else float(time_s), float(info["max_force_n"]),

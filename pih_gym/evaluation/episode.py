@@ -9,7 +9,7 @@ runs the policy until success, failure or the time limit.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +17,10 @@ import numpy as np
 
 from pih_gym.envs.registry import PEG_ENV_IDS, env_config, env_id_for_peg
 
-__all__ = ["check_policies", "make_env", "run_episode", "trained_peg_mm"]
+__all__ = ["StepHook", "check_policies", "make_env", "run_episode", "trained_peg_mm"]
+
+#: ``on_step(steps, observation, info, terminated, truncated)`` of :func:`run_episode`.
+StepHook = Callable[[int, np.ndarray, dict[str, Any], bool, bool], None]
 
 
 def make_env(policy: str | Path, peg_mm: int, env_kwargs: dict[str, Any] | None = None,
@@ -110,12 +113,17 @@ def _stack(samples: list[dict[str, Any]]) -> dict[str, np.ndarray]:
 
 
 def run_episode(env: Any, policy: Any, offset_mm: tuple[float, float], seed: int,
-                record: bool = False) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
+                record: bool = False, on_step: StepHook | None = None,
+                ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
     """One episode with the hole error ``offset_mm``; returns the result fields (those of
-    :class:`EpisodeResult` after ``trial``) and, with ``record``, the time series."""
+    :class:`EpisodeResult` after ``trial``) and, with ``record``, the time series.
+    ``on_step(steps, obs, info, terminated, truncated)`` is called after the reset (steps 0)
+    and after every agent step (e.g. :mod:`pih_gym.video` draws its frames there)."""
     unwrapped = env.unwrapped
     offset_m = (1e-3 * offset_mm[0], 1e-3 * offset_mm[1])
     obs, info = env.reset(seed=int(seed), options={"hole_offset": offset_m})
+    if on_step is not None:
+        on_step(0, obs, info, False, False)
     samples = [_record(unwrapped, info)] if record else []
     state = None
     start = True
@@ -127,6 +135,8 @@ def run_episode(env: Any, policy: Any, offset_mm: tuple[float, float], seed: int
         start = False
         obs, _, terminated, truncated, info = env.step(action)
         steps += 1
+        if on_step is not None:
+            on_step(steps, obs, info, terminated, truncated)
         if record:
             samples.append(_record(unwrapped, info))
     success = bool(info["is_success"])
