@@ -362,3 +362,18 @@ def test_the_peg_brings_the_papers_clearance_unless_one_is_given():
     assert paper_clearance_m(0.02) == 40e-6
     with pytest.raises(ValueError, match=r"peg_diameter_m must be > 0, got -0\.02"):
         paper_clearance_m(-0.02)
+
+
+def test_env_overrides_apply_on_top_of_the_given_config_not_the_defaults():
+    """``PegInHoleEnv(config, scene={...})`` changes the named fields of ``config``'s scene and
+    keeps its others (it used to rebuild the section from the defaults)."""
+    from pih_gym.envs.config import PegInHoleConfig
+    from pih_gym.envs.peg_in_hole import PegInHoleEnv
+
+    base = PegInHoleConfig().with_overrides(peg_diameter_m=0.03, friction=0.2)
+    config = PegInHoleEnv.resolve_config(base, scene={"hole_depth_m": 0.025})
+    assert config.scene.hole_depth_m == 0.025
+    assert (config.scene.peg_diameter_m, config.scene.clearance_m, config.scene.friction) == (
+        0.03, 420e-6, 0.2)
+    assert PegInHoleEnv.resolve_config(base) is base
+    assert PegInHoleEnv.resolve_config(None, friction=0.3).scene.friction == 0.3

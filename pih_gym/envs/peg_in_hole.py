@@ -118,10 +118,9 @@ class PegInHoleEnv(gym.Env):
     @staticmethod
     def resolve_config(config: PegInHoleConfig | None = None, **kwargs: Any) -> PegInHoleConfig:
         """The config of ``PegInHoleEnv(config, **kwargs)``: ``config``, or the default, with
-        the flat keyword overrides applied (``PegInHoleConfig.from_kwargs``)."""
-        if config is not None and kwargs:
-            config = PegInHoleConfig.from_kwargs(**{**_flatten(config), **kwargs})
-        return config if config is not None else PegInHoleConfig.from_kwargs(**kwargs)
+        the keyword overrides applied on top of it (:meth:`PegInHoleConfig.with_overrides`:
+        flat, dotted or section names)."""
+        return (config if config is not None else PegInHoleConfig()).with_overrides(**kwargs)
 
     # ------------------------------------------------------------------ gym API
     @property
@@ -387,8 +386,3 @@ class PegInHoleEnv(gym.Env):
             "diverged": bool(self._diverged),
             "mujoco_warnings": self.loop.plant.warning_counts(),
         }
-
-
-def _flatten(config: PegInHoleConfig) -> dict[str, Any]:
-    """The top-level fields of a config, for re-applying keyword overrides on top of it."""
-    return {f.name: getattr(config, f.name) for f in dataclasses.fields(config)}
