@@ -66,6 +66,7 @@ def trace_figure(raw: Path, name: str, zoom: tuple[float, float] | None = None) 
     ax[0].plot(t, 1e3 * cc * fz * l_d, "C3", lw=1,
                label="flat-face theory drive |c| f_z l(δ)")
     ax[0].set_ylabel("mm")
+    ax[0].set_ylim(-3, 10)
     ax[0].legend(loc="upper right", fontsize=8)
     ax[0].set_title(f"{info['peg_mm']} mm peg, hole error {info['offset_mm']} mm, μ = "
                     f"{info['mu']:g}, suspect {info['suspect']}: {info['outcome']}")
@@ -101,9 +102,11 @@ def trace_figure(raw: Path, name: str, zoom: tuple[float, float] | None = None) 
     ax[4].plot(t[z], 1e3 * theta_d[z], "C2", lw=1, label="tilt θ_d [mrad]")
     ax[4].plot(t[z], 1e3 * (rec[z, c["dX_ry"]] * 0 + tau_d[z] / 50.0), "C1", lw=0.8,
                label="true contact moment / 50 [mrad]")
-    ax[4].plot(t[z], 1e6 * rec[z, c["pen"]], "C7", lw=0.8, label="deepest penetration [µm]")
-    ax[4].set_ylabel("mrad / µm")
-    ax[4].legend(loc="upper right", fontsize=8)
+    ax[4].set_ylabel("mrad")
+    ax[4].legend(loc="upper left", fontsize=8)
+    ax4b = ax[4].twinx()
+    ax4b.plot(t[z], 1e6 * rec[z, c["pen"]], "C7", lw=0.8)
+    ax4b.set_ylabel("deepest penetration [µm] (grey)")
     for a in ax[3:]:
         a.set_xlabel("time [s] (close-up)")
         a.grid(alpha=0.3)

@@ -112,8 +112,54 @@ def main() -> int:
                             *grid_table(rows, peg), ""]
     out += ["", "Per location (✓ time to insert; ✗ final lateral error in mm), hole error dx "
             "across, dy down:", "", *details]
+    out += ["", *trace_table()]
     sys.stdout.write("\n".join(out) + "\n")
     return 0
+
+
+TRACE_COLUMNS = (
+    ("outcome", "outcome", "{}"), ("lateral_start_mm", "δ at +2 s [mm]", "{:.2f}"),
+    ("lateral_end_mm", "δ end [mm]", "{:.2f}"), ("fz_mean_n", "f_z [N]", "{:.1f}"),
+    ("tilt_d_mean_mrad", "tilt mean [mrad]", "{:.2f}"),
+    ("tilt_d_std_mrad", "tilt std [mrad]", "{:.2f}"),
+    ("tilt_d_freq_hz", "tilt freq [Hz]", "{:.2f}"),
+    ("frac_flat", "flat (CoP ≤ −0.7 l)", "{:.0%}"),
+    ("frac_partial", "tilted (−0.7 l < CoP < 0)", "{:.0%}"),
+    ("frac_tips", "tips (CoP ≥ 0)", "{:.0%}"),
+    ("frac_back_edge", "back edge", "{:.0%}"), ("frac_wall_contact", "wall", "{:.0%}"),
+    ("cop_u_mean_mm", "CoP_u [mm]", "{:.2f}"), ("minus_l_mean_mm", "−l(δ) [mm]", "{:.2f}"),
+    ("tau_d_mean_nm", "τ_d [N·m]", "{:.4f}"), ("fz_l_mean_nm", "f_z l [N·m]", "{:.4f}"),
+    ("moment_fraction", "τ_d / f_z l", "{:.2f}"),
+    ("drive_u_mean_mm", "ΔX·u [mm]", "{:.2f}"),
+    ("theory_drive_mean_mm", "|c| f_z l [mm]", "{:.2f}"),
+    ("dX_x_std_mm", "ΔX_x std [mm]", "{:.2f}"), ("dX_y_std_mm", "ΔX_y std [mm]", "{:.2f}"),
+    ("tracking_rot_err_mrad", "tilt − Δr std x/y [mrad]", "{}"),
+    ("penetration_mean_um", "penetration [µm]", "{:.2f}"),
+)
+
+
+def trace_table() -> list[str]:
+    """One row per trace summary (``traces/*.json``)."""
+    paths = sorted((HERE / "traces").glob("*.json"))
+    if not paths:
+        return []
+    head = "| trace | " + " | ".join(label for _, label, _ in TRACE_COLUMNS) + " |"
+    lines = ["## Trace summaries (window: 2 s after first contact → end or drop into the "
+             "hole; u = direction tip → hole)", "", head,
+             "|" + "---|" * (len(TRACE_COLUMNS) + 1)]
+    for path in paths:
+        d = json.loads(path.read_text())
+        cells = []
+        for key, _, fmt in TRACE_COLUMNS:
+            v = d.get(key)
+            if v is None:
+                cells.append("—")
+            elif isinstance(v, list):
+                cells.append("/".join(f"{x:.2f}" for x in v))
+            else:
+                cells.append(fmt.format(v))
+        lines.append(f"| {path.stem} | " + " | ".join(cells) + " |")
+    return lines
 
 
 if __name__ == "__main__":

@@ -269,6 +269,8 @@ def summarise(rec: np.ndarray, info: dict) -> dict:
     tips = ~none & (cop_u > 0.0)
     back = ~none & (cop_u < -0.85 * ring)
     crescent = ~none & ~tips & ~back
+    flat = crescent & (cop_u <= -0.7 * l_delta)  # the theory's state: CoP near −l
+    partial = crescent & ~flat  # tilted toward the hole, CoP between −0.7 l and the tip
     f_freq, f_amp = dominant_frequency(theta_d, dt)
     K = np.array(info["stiffness"])
     C = st.compliance(K)
@@ -287,6 +289,7 @@ def summarise(rec: np.ndarray, info: dict) -> dict:
         "tilt_d_freq_hz": f_freq, "tilt_d_fft_amp_mrad": 1e3 * f_amp,
         "frac_no_face_contact": float(none.mean()), "frac_tips": float(tips.mean()),
         "frac_crescent": float(crescent.mean()), "frac_back_edge": float(back.mean()),
+        "frac_flat": float(flat.mean()), "frac_partial": float(partial.mean()),
         "frac_rim_edge_contact": float((w[:, c["n_edge"]] > 0).mean()),
         "frac_wall_contact": float((w[:, c["n_wall"]] > 0).mean()),
         "cop_u_mean_mm": float(1e3 * np.nanmean(cop_u)),
@@ -319,8 +322,21 @@ def summarise(rec: np.ndarray, info: dict) -> dict:
     return out
 
 
+def resummarise(raw: Path, out: Path) -> None:
+    """Rebuild every summary JSON from the per-tick npz files."""
+    for path in sorted(raw.glob("*.npz")):
+        d = np.load(path)
+        rec = d["rec"].astype(float)
+        if list(d["fields"]) != FIELDS:
+            continue
+        summary = summarise(rec, json.loads(str(d["info"])))
+        (out / f"{path.stem}.json").write_text(json.dumps(summary, indent=1) + "\n")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--resummarise", action="store_true",
+                        help="only rebuild the summaries from the npz files in --raw")
     parser.add_argument("--peg", type=int, default=20)
     parser.add_argument("--offset", type=float, nargs=2, default=[-5.0, -5.0])
     parser.add_argument("--mu", type=float, default=0.0)
@@ -329,6 +345,9 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default="docs/fidelity/traces")
     parser.add_argument("--raw", default="/tmp/diag_traces", help="where the per-tick npz go")
     args = parser.parse_args(argv)
+    if args.resummarise:
+        resummarise(Path(args.raw), Path(args.out))
+        return 0
     rec, info = run(args.peg, tuple(args.offset), args.mu, args.horizon, args.suspect)
     name = (f"{args.suspect}_{args.peg}mm_{args.offset[0]:g}_{args.offset[1]:g}"
             f"_mu{args.mu:g}")
