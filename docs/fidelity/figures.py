@@ -162,6 +162,62 @@ def moment_tilt_figure(raw: Path, names: list[str], labels: list[str]) -> Path:
     return path
 
 
+def _smooth_derivatives(x: np.ndarray, dt: float = 1e-3, n: int = 25):
+    box = np.ones(n) / n
+    v = np.convolve(np.gradient(np.convolve(x, box, mode="same"), dt), box, mode="same")
+    a = np.convolve(np.gradient(v, dt), box, mode="same")
+    return v, a
+
+
+def motion_tilt_figure(raw: Path, names: list[str], labels: list[str]) -> tuple[Path, dict]:
+    """The rotational tracking error about y (true tilt − admittance rotation) against the
+    tip's x velocity, with a least-squares fit error ≈ b·ẋ + m·ẍ + k·τ_y (+ const) per run;
+    returns the figure and the fitted numbers."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    fits = {}
+    for i, (name, label) in enumerate(zip(names, labels, strict=True)):
+        if not (raw / f"{name}.npz").exists():
+            continue
+        rec, c, _ = load(raw, name)
+        t = rec[:, c["t"]]
+        sel = t > 10.0
+        w = rec[sel]
+        fit = {}
+        for k, (tilt, pos, rot, tau) in enumerate((("tilt_y", "tip_x", "dX_ry", "C_ty"),
+                                                   ("tilt_x", "tip_y", "dX_rx", "C_tx"))):
+            err = w[:, c[tilt]] - w[:, c[rot]]
+            v, a = _smooth_derivatives(w[:, c[pos]])
+            A = np.column_stack([v, a, w[:, c[tau]], np.ones(len(v))])[200:-200]
+            e = err[200:-200]
+            coef = np.linalg.lstsq(A, e, rcond=None)[0]
+            r2 = 1.0 - np.var(e - A @ coef) / np.var(e)
+            motion = np.linalg.lstsq(A[:, [0, 1, 3]], e, rcond=None)[0]
+            r2_motion = 1.0 - np.var(e - A[:, [0, 1, 3]] @ motion) / np.var(e)
+            fit[tilt] = {"per_velocity_mrad_per_mm_s": float(coef[0]),
+                         "per_acceleration_mrad_per_mm_s2": float(coef[1]),
+                         "per_moment_mrad_per_nm": float(1e3 * coef[2]), "r2": float(r2),
+                         "r2_motion_only": float(r2_motion),
+                         "error_std_mrad": float(1e3 * e.std()),
+                         "position_std_mm": float(1e3 * w[:, c[pos]].std())}
+            stride = slice(200, -200, 20)
+            axes[k].plot(1e3 * v[stride], 1e3 * err[stride], ".", ms=1.5, color=f"C{i}",
+                         label=f"{label}: std {1e3 * e.std():.2f} mrad, R² (motion) "
+                               f"{r2_motion:.2f}")
+        fits[label] = fit
+    for k, (axis, pos) in enumerate((("y", "x"), ("x", "y"))):
+        axes[k].set_xlabel(f"tip velocity along {pos} [mm/s]")
+        axes[k].set_ylabel(f"tilt about {axis} − admittance rotation r_{axis} [mrad]")
+        axes[k].grid(alpha=0.3)
+        axes[k].legend(fontsize=7, markerscale=6)
+        axes[k].set_title(f"rotational tracking error about {axis} vs motion along {pos} "
+                          "(t > 10 s)", fontsize=9)
+    fig.tight_layout()
+    path = HERE / "motion_tilt.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path, fits
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--raw", default="/tmp/diag_traces")
@@ -172,8 +228,14 @@ def main(argv=None) -> int:
     for name in args.trace:
         if (raw / f"{name}.npz").exists():
             print(trace_figure(raw, name))
-    runs = ["baseline", "rot_zeta1", "rot_k150", "rot_k500", "soft_contact", "joint_friction"]
+    runs = ["baseline", "rot_zeta1", "joint_gains_x4", "rot_k500", "soft_contact_3ms",
+            "soft_contact"]
     print(moment_tilt_figure(raw, [f"{s}_20mm_-5_-5_mu0" for s in runs], runs))
+    names = ["baseline_20mm_0_5_mu0", "baseline_20mm_0_5_mu0.1", "baseline_20mm_-5_-5_mu0",
+             "joint_gains_x4_20mm_-5_-5_mu0"]
+    path, fits = motion_tilt_figure(raw, names, names)
+    (HERE / "motion_tilt.json").write_text(json.dumps(fits, indent=1) + "\n")
+    print(path)
     return 0
 
 
