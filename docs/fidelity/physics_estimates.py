@@ -47,6 +47,24 @@ def crescent(d: float, r: float, R: float, n: int = 801) -> dict:
             "_jxx": jxx, "_area": area}
 
 
+def required_fractions() -> dict:
+    """Smallest fraction f of the flat-face moment for which DESIGN.md's capture formula still
+    reaches the hole: ``f |c| f_z l(δ) − μ f_z / k_yy > δ0 − δ`` for every δ in (R − r, δ0]
+    (the paper's diagonal, ΔL = 20 mm, δ_set = 5 mm). Not a predictor: the formula's margin."""
+    out = {}
+    k_yy = 500.0
+    for peg, (r, R) in PEGS.items():
+        l_set = st.centre_of_pressure_distance(5e-3, r, R)
+        c = 5e-3 / (k_yy * l_set * 0.020)  # |c| = δ_set / (k_zz l_set ΔL), k_zz = 500
+        for mu in (0.0, 0.1):
+            for d0 in (5e-3, 5 * math.sqrt(2) * 1e-3):
+                ds = np.linspace(R - r + 1e-6, d0, 2000)
+                need = [(d0 - d + mu * F_Z_N / k_yy) / (c * F_Z_N *
+                        st.centre_of_pressure_distance(d, r, R)) for d in ds]
+                out[f"{peg}mm_mu{mu:g}_offset{1e3 * d0:.2f}mm"] = float(max(need))
+    return out
+
+
 def main() -> int:
     out = {"E_star_GPa": E_STAR / 1e9, "f_z_N": F_Z_N, "pegs": {}}
     for peg, (r, R) in PEGS.items():
@@ -83,6 +101,7 @@ def main() -> int:
         f"k_rot={k_rob:g}": {f"k_c={k_c:g}": k_rob / (k_rob + k_c)
                              for k_c in (30, 100, 300, 1000, 3000)}
         for k_rob in (50, 150, 500)}
+    out["required_moment_fraction"] = required_fractions()
     path = Path(__file__).with_name("physics_estimates.json")
     path.write_text(json.dumps(out, indent=1) + "\n")
     print(json.dumps(out, indent=1))
