@@ -218,6 +218,43 @@ def motion_tilt_figure(raw: Path, names: list[str], labels: list[str]) -> tuple[
     return path, fits
 
 
+def realisation_figure(raw: Path, name: str, window: tuple[float, float]) -> tuple[Path, dict]:
+    """Commanded admittance rotation Δr against the true tilt, about y and about x, over a
+    close-up window, and the phase of tilt relative to Δr at the dominant frequency."""
+    rec, c, info = load(raw, name)
+    t = rec[:, c["t"]]
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    phases = {}
+    w = rec[(t > 10.0)]
+    for k, (tilt, rot, axis) in enumerate((("tilt_y", "dX_ry", "y"), ("tilt_x", "dX_rx", "x"))):
+        th = w[:, c[tilt]] - w[:, c[tilt]].mean()
+        dr = w[:, c[rot]] - w[:, c[rot]].mean()
+        win = np.hanning(len(th))
+        f = np.fft.rfftfreq(len(th), 1e-3)
+        spec_r, spec_t = np.fft.rfft(dr * win), np.fft.rfft(th * win)
+        i = int(np.argmax(np.abs(spec_r) * (f > 0.3)))
+        g = spec_t[i] / spec_r[i]
+        phases[axis] = {"freq_hz": float(f[i]), "gain": float(abs(g)),
+                        "phase_deg": float(np.degrees(np.angle(g)))}
+        z = (t >= window[0]) & (t <= window[1])
+        axes[k].plot(t[z], 1e3 * rec[z, c[rot]], "C1", lw=1.2,
+                     label=f"commanded admittance rotation Δr_{axis}")
+        axes[k].plot(t[z], 1e3 * rec[z, c[tilt]], "C2", lw=1.2, label=f"true tilt about {axis}")
+        axes[k].set_ylabel("mrad")
+        axes[k].grid(alpha=0.3)
+        axes[k].legend(fontsize=8, loc="upper right")
+        axes[k].set_title(f"about {axis}: at {f[i]:.2f} Hz the tilt is {abs(g):.2f} × Δr, "
+                          f"phase {np.degrees(np.angle(g)):.0f}°", fontsize=9)
+    axes[1].set_xlabel("time since the approach started [s]")
+    fig.suptitle(f"{info['peg_mm']} mm peg, hole error {info['offset_mm']} mm, μ = "
+                 f"{info['mu']:g}, suspect {info['suspect']}", fontsize=10)
+    fig.tight_layout()
+    path = HERE / f"realisation_{name}.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path, phases
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--raw", default="/tmp/diag_traces")
@@ -236,6 +273,15 @@ def main(argv=None) -> int:
     path, fits = motion_tilt_figure(raw, names, names)
     (HERE / "motion_tilt.json").write_text(json.dumps(fits, indent=1) + "\n")
     print(path)
+    phases = {}
+    for name in ("baseline_20mm_-5_-5_mu0", "baseline_20mm_0_5_mu0",
+                 "joint_gains_x4_20mm_-5_-5_mu0", "rot_k150_20mm_-5_-5_mu0",
+                 "dob_15hz_20mm_-5_-5_mu0", "rot_zeta1_20mm_-5_-5_mu0",
+                 "soft_contact_20mm_-5_-5_mu0"):
+        if (raw / f"{name}.npz").exists():
+            path, phases[name] = realisation_figure(raw, name, (25.0, 28.0))
+            print(path)
+    (HERE / "realisation_phase.json").write_text(json.dumps(phases, indent=1) + "\n")
     return 0
 
 
