@@ -141,11 +141,11 @@ def moment_tilt_figure(raw: Path, names: list[str], labels: list[str]) -> Path:
         k_rot = np.array(info["stiffness"])[3, 3]
         col = f"C{i}"
         ax.plot(mid, mean, "-o", color=col, ms=3,
-                label=f"{label}: contact τ/(f_z l) vs tilt (k_rot {k_rot:g})")
+                label=f"{label} (k_rot {k_rot:g}): mean {ta.mean() / ref:.2f}")
         ax.axvline(np.mean(th), color=col, ls=":", lw=1)
         ax.plot([np.mean(th)], [ta.mean() / ref], "s", color=col, ms=9, mfc="none")
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
-    ax.text(-0.95, 1.03, "flat-face theory τ = f_z l(δ)", fontsize=8)
+    ax.text(1.0, 1.03, "flat-face theory τ = f_z l(δ)", fontsize=8)
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_xlabel("true tilt toward the hole θ_d [mrad] (0: the start pose)")
     ax.set_ylabel("true contact moment toward the hole / (f_z l(δ))")
@@ -154,7 +154,7 @@ def moment_tilt_figure(raw: Path, names: list[str], labels: list[str]) -> Path:
     ax.set_xlim(-0.6, 1.8)
     ax.set_ylim(-0.5, 1.4)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="lower left")
     fig.tight_layout()
     path = HERE / "moment_vs_tilt.png"
     fig.savefig(path, dpi=90)
@@ -236,6 +236,12 @@ def realisation_figure(raw: Path, name: str, window: tuple[float, float]) -> tup
         g = spec_t[i] / spec_r[i]
         phases[axis] = {"freq_hz": float(f[i]), "gain": float(abs(g)),
                         "phase_deg": float(np.degrees(np.angle(g)))}
+        if axis == "y":  # each joint's tracking error q_cmd − q per unit Δr_y (gain, phase)
+            for j in range(6):
+                q = w[:, c[f"qerr{j}"]] - w[:, c[f"qerr{j}"]].mean()
+                gj = np.fft.rfft(q * win)[i] / spec_r[i]
+                phases[axis][f"joint{j + 1}_error_per_dr"] = [
+                    float(abs(gj)), float(np.degrees(np.angle(gj)))]
         z = (t >= window[0]) & (t <= window[1])
         axes[k].plot(t[z], 1e3 * rec[z, c[rot]], "C1", lw=1.2,
                      label=f"commanded admittance rotation Δr_{axis}")
@@ -267,7 +273,9 @@ def main(argv=None) -> int:
             print(trace_figure(raw, name))
     runs = ["baseline", "rot_zeta1", "joint_gains_x4", "rot_k500", "soft_contact_3ms",
             "soft_contact"]
-    print(moment_tilt_figure(raw, [f"{s}_20mm_-5_-5_mu0" for s in runs], runs))
+    labels = ["baseline (solref 1 ms)", "rot. damping ζ = 1", "joint PD ×4", "k_rot 500",
+              "solref 3 ms", "solref 5 ms"]
+    print(moment_tilt_figure(raw, [f"{s}_20mm_-5_-5_mu0" for s in runs], labels))
     names = ["baseline_20mm_0_5_mu0", "baseline_20mm_0_5_mu0.1", "baseline_20mm_-5_-5_mu0",
              "joint_gains_x4_20mm_-5_-5_mu0"]
     path, fits = motion_tilt_figure(raw, names, names)
@@ -276,7 +284,7 @@ def main(argv=None) -> int:
     phases = {}
     for name in ("baseline_20mm_-5_-5_mu0", "baseline_20mm_0_5_mu0",
                  "joint_gains_x4_20mm_-5_-5_mu0", "rot_k150_20mm_-5_-5_mu0",
-                 "dob_15hz_20mm_-5_-5_mu0", "rot_zeta1_20mm_-5_-5_mu0",
+                 "dob_15hz_20mm_-5_-5_mu0", "dob_5hz_20mm_-5_-5_mu0", "rot_zeta1_20mm_-5_-5_mu0",
                  "soft_contact_20mm_-5_-5_mu0"):
         if (raw / f"{name}.npz").exists():
             path, phases[name] = realisation_figure(raw, name, (25.0, 28.0))
