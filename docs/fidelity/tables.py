@@ -71,8 +71,9 @@ def main() -> int:
            "`evaluate --seed 0`)", "",
            "Counts are inserted / 9 locations. Theory (DESIGN.md, quasi-static): μ = 0 → 9/9 "
            "both pegs; μ = 0.1 → 5/9 (centre + axes; diagonals stall at 3.36 mm (20 mm) / "
-           "3.72 mm (30 mm)). Peak force: median / max over the 9 episodes of the measured "
-           "tip force [N]. Final lateral error: mean over the failures [mm].", "",
+           "3.72 mm (30 mm)). Peak force: median / max of the measured tip force [N] over "
+           "all the suspect's episodes (the wrench-filter row shows the filtered force). "
+           "Final lateral error: mean over the failures [mm].", "",
            "| suspect | change | 20 mm μ0 | 30 mm μ0 | 20 mm μ0.1 | 30 mm μ0.1 | mean time of "
            "the insertions [s] (20/30, μ0; 20/30, μ0.1) | peak force med/max [N] (all runs) | "
            "final lateral error of failures [mm] (20/30 μ0; 20/30 μ0.1) |",

@@ -1,0 +1,107 @@
+"""Commanded rotation step about y, in free space and with the face pressed flat on a plate:
+how fast does the true tilt follow the target (command × exp(Δr)) when the face is on a stiff
+contact?
+
+    python docs/fidelity/contact_step.py  → contact_step.png, contact_step.json
+
+Diagonal K (the paper's diagonal, no cross terms), 20 mm peg, no hole (a flat plate), μ 0.1,
+no sensor noise. The command's orientation steps by 0.5 mrad about y 1 s after the start in
+free space (tip 30 mm above the plate), and 8 s after the start when pressed with f_z = 10 N;
+the target tilt is the step plus the admittance's own Δr_y (which yields to the contact
+moment the step produces).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from pih_gym.control.robot_model import rotation_error, rotation_from_vector
+from pih_gym.control.trajectory import PoseCommand
+from pih_gym.evaluation import make_env
+from pih_gym.policies import load_policy
+
+HERE = Path(__file__).resolve().parent
+STEP_RAD = 0.5e-3
+
+
+def run(start_height_m: float, step_at_s: float, duration_s: float = 3.0):
+    kwargs = {"with_hole": False, "friction": 0.1, "max_episode_s": 30.0,
+              "force_noise_std_n": 0.0, "torque_noise_std_nm": 0.0,
+              "start_height_m": start_height_m}
+    gym_env = make_env("diagonal-zero", 20, kwargs)
+    env = gym_env.unwrapped
+    policy = load_policy("diagonal-zero", gym_env)
+    obs, _ = gym_env.reset(seed=0, options={"hole_offset": (0.0, 0.0)})
+    env._begin_step(policy.predict(obs)[0])
+    loop, plant, ctrl = env.loop, env.loop.plant, env.loop.controller
+    ts = env.config.controller.sampling_time_s
+    rows = []
+    n = round((step_at_s + duration_s) / ts)
+    for k in range(n):
+        t = loop.time_s - env._t0
+        command = env._approach(t)
+        if t >= step_at_s:
+            command = PoseCommand(command.position,
+                                  rotation_from_vector(np.array([0.0, STEP_RAD, 0.0]))
+                                  @ command.rotation, command.twist)
+        loop.tick(command)
+        if t >= step_at_s - 0.5:
+            _, rot = plant.tip_pose()
+            tilt = rotation_error(rot, env._start_rotation)
+            step = STEP_RAD if t >= step_at_s else 0.0
+            rows.append((t - step_at_s, ctrl.admittance.displacement[4] + step, tilt[1],
+                         ctrl.wrench[2], ctrl.wrench[4], plant.contact_summary().count))
+        if k == n - 1:
+            break
+    gym_env.close()
+    return np.array(rows)
+
+
+def main() -> int:
+    free = run(0.030, 1.0)
+    pressed = run(0.002, 8.0)
+    out = {}
+    fig, ax = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    for a, (name, r) in zip(ax, (("free space", free), ("face pressed on the plate", pressed)),
+                            strict=True):
+        t, dr, tilt = r[:, 0], r[:, 1], r[:, 2]
+        base_dr, base_tilt = dr[t < 0].mean(), tilt[t < 0].mean()
+        a.plot(t, 1e3 * (dr - base_dr), "C1", label="target tilt: step + admittance Δr_y")
+        a.plot(t, 1e3 * (tilt - base_tilt), "C2", label="true tilt about y")
+        a.set_ylabel("mrad")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8, loc="lower right")
+        final = (t > 2.5)
+        err = (tilt - base_tilt) - (dr - base_dr)
+        after = t > 0
+        # time for the tracking error to fall below 10 % of its largest value after the step
+        peak = np.max(np.abs(err[after]))
+        late = np.flatnonzero(np.abs(err[after]) > 0.1 * peak)
+        settle = float(t[after][late[-1]]) if len(late) else 0.0
+        out[name] = {"dr_final_mrad": float(1e3 * (dr[final].mean() - base_dr)),
+                     "tilt_final_mrad": float(1e3 * (tilt[final].mean() - base_tilt)),
+                     "tracking_error_peak_mrad": float(1e3 * peak),
+                     "tracking_error_settle_10pct_s": settle,
+                     "fz_n": float(np.mean(r[t < 0, 3])),
+                     "contacts": int(np.median(r[:, 5]))}
+        a.set_title(f"{name} (f_z {out[name]['fz_n']:.1f} N): target − tilt within 10 % after "
+                    f"{settle:.2f} s; after 2.5 s target {out[name]['dr_final_mrad']:.2f}, tilt "
+                    f"{out[name]['tilt_final_mrad']:.2f} mrad", fontsize=9)
+    ax[1].set_xlabel(f"time after a {1e3 * STEP_RAD:g} mrad step of the commanded orientation "
+                     "about y [s]")
+    fig.tight_layout()
+    fig.savefig(HERE / "contact_step.png", dpi=90)
+    (HERE / "contact_step.json").write_text(json.dumps(out, indent=1) + "\n")
+    print(json.dumps(out, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
