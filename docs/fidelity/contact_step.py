@@ -1,4 +1,5 @@
-"""Commanded rotation step about y, in free space and with the face pressed flat on a plate:
+"""Commanded rotation step about y, in free space, with the face pressed flat on a plate, and
+on the crescent beside a hole 5 mm along +x:
 how fast does the true tilt follow the target (command × exp(Δr)) when the face is on a stiff
 contact?
 
@@ -31,14 +32,17 @@ HERE = Path(__file__).resolve().parent
 STEP_RAD = 0.5e-3
 
 
-def run(start_height_m: float, step_at_s: float, duration_s: float = 3.0):
-    kwargs = {"with_hole": False, "friction": 0.1, "max_episode_s": 30.0,
+def run(start_height_m: float, step_at_s: float, duration_s: float = 3.0,
+        hole_offset_m: tuple[float, float] | None = None):
+    """``hole_offset_m``: a plate with the hole that far off (the face rests on a crescent);
+    None: a flat plate without a hole."""
+    kwargs = {"with_hole": hole_offset_m is not None, "friction": 0.1, "max_episode_s": 30.0,
               "force_noise_std_n": 0.0, "torque_noise_std_nm": 0.0,
               "start_height_m": start_height_m}
     gym_env = make_env("diagonal-zero", 20, kwargs)
     env = gym_env.unwrapped
     policy = load_policy("diagonal-zero", gym_env)
-    obs, _ = gym_env.reset(seed=0, options={"hole_offset": (0.0, 0.0)})
+    obs, _ = gym_env.reset(seed=0, options={"hole_offset": hole_offset_m or (0.0, 0.0)})
     env._begin_step(policy.predict(obs)[0])
     loop, plant, ctrl = env.loop, env.loop.plant, env.loop.controller
     ts = env.config.controller.sampling_time_s
@@ -67,10 +71,12 @@ def run(start_height_m: float, step_at_s: float, duration_s: float = 3.0):
 def main() -> int:
     free = run(0.030, 1.0)
     pressed = run(0.002, 8.0)
+    crescent = run(0.002, 8.0, hole_offset_m=(0.005, 0.0))
     out = {}
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
-    for a, (name, r) in zip(ax, (("free space", free), ("face pressed on the plate", pressed)),
-                            strict=True):
+    fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
+    cases = (("free space", free), ("face pressed on a flat plate", pressed),
+             ("face on the crescent, hole 5 mm along +x", crescent))
+    for a, (name, r) in zip(ax, cases, strict=True):
         t, dr, tilt = r[:, 0], r[:, 1], r[:, 2]
         base_dr, base_tilt = dr[t < 0].mean(), tilt[t < 0].mean()
         a.plot(t, 1e3 * (dr - base_dr), "C1", label="target tilt: step + admittance Δr_y")
@@ -94,7 +100,7 @@ def main() -> int:
         a.set_title(f"{name} (f_z {out[name]['fz_n']:.1f} N): target − tilt within 10 % after "
                     f"{settle:.2f} s; after 2.5 s target {out[name]['dr_final_mrad']:.2f}, tilt "
                     f"{out[name]['tilt_final_mrad']:.2f} mrad", fontsize=9)
-    ax[1].set_xlabel(f"time after a {1e3 * STEP_RAD:g} mrad step of the commanded orientation "
+    ax[2].set_xlabel(f"time after a {1e3 * STEP_RAD:g} mrad step of the commanded orientation "
                      "about y [s]")
     fig.tight_layout()
     fig.savefig(HERE / "contact_step.png", dpi=90)
