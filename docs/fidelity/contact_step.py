@@ -43,14 +43,14 @@ def run(start_height_m: float, step_at_s: float, duration_s: float = 3.0,
     env = gym_env.unwrapped
     policy = load_policy("diagonal-zero", gym_env)
     obs, _ = gym_env.reset(seed=0, options={"hole_offset": hole_offset_m or (0.0, 0.0)})
-    env._begin_step(policy.predict(obs)[0])
+    env.apply_action(policy.predict(obs)[0])
     loop, plant, ctrl = env.loop, env.loop.plant, env.loop.controller
     ts = env.config.controller.sampling_time_s
     rows = []
     n = round((step_at_s + duration_s) / ts)
     for k in range(n):
-        t = loop.time_s - env._t0
-        command = env._approach(t)
+        t = loop.time_s - env.episode_start_s
+        command = env.approach(t)
         if t >= step_at_s:
             command = PoseCommand(command.position,
                                   rotation_from_vector(np.array([0.0, STEP_RAD, 0.0]))
@@ -58,7 +58,7 @@ def run(start_height_m: float, step_at_s: float, duration_s: float = 3.0,
         loop.tick(command)
         if t >= step_at_s - 0.5:
             _, rot = plant.tip_pose()
-            tilt = rotation_error(rot, env._start_rotation)
+            tilt = rotation_error(rot, env.approach.rotation)
             step = STEP_RAD if t >= step_at_s else 0.0
             rows.append((t - step_at_s, ctrl.admittance.displacement[4] + step, tilt[1],
                          ctrl.wrench[2], ctrl.wrench[4], plant.contact_summary().count))

@@ -23,20 +23,22 @@ from pathlib import Path
 import numpy as np
 
 from pih_gym import evaluation
-from pih_gym.envs import config as env_config
 from pih_gym.sim import scene as scene_mod
 
 HORIZON_S = 60.0
 
 
-def _patch_config(transform):
-    """Wrap PegInHoleConfig.from_kwargs so every env config passes through ``transform``."""
-    original = env_config.PegInHoleConfig.from_kwargs.__func__
+def patch_config(transform):
+    """Wrap ``PegInHoleEnv.resolve_config`` (what every env's constructor resolves its config
+    with) so every env config passes through ``transform``."""
+    from pih_gym.envs.peg_in_hole import PegInHoleEnv
 
-    def from_kwargs(cls, **kwargs):
-        return transform(original(cls, **kwargs))
+    original = PegInHoleEnv.resolve_config
 
-    env_config.PegInHoleConfig.from_kwargs = classmethod(from_kwargs)
+    def resolve_config(config=None, **kwargs):
+        return transform(original(config, **kwargs))
+
+    PegInHoleEnv.resolve_config = staticmethod(resolve_config)
 
 
 def _controller(cfg, **changes):
@@ -195,7 +197,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     extra, transform, scene_patch, note = SUSPECTS[args.suspect]
     if transform is not None:
-        _patch_config(transform)
+        patch_config(transform)
     if scene_patch is not None:
         scene_patch()
     out = Path(args.out)

@@ -130,7 +130,7 @@ def run(peg_mm: int, offset_mm: tuple[float, float], mu: float, horizon_s: float
         suspect: str = "baseline", max_ticks: int | None = None):
     extra, transform, scene_patch, _ = suspects.SUSPECTS[suspect]
     if transform is not None:
-        suspects._patch_config(transform)
+        suspects.patch_config(transform)
     if scene_patch is not None:
         scene_patch()
     kwargs = {"max_episode_s": horizon_s, "friction": mu, **extra}
@@ -143,7 +143,7 @@ def run(peg_mm: int, offset_mm: tuple[float, float], mu: float, horizon_s: float
     obs, _ = gym_env.reset(seed=seed, options={"hole_offset": (1e-3 * offset_mm[0],
                                                                1e-3 * offset_mm[1])})
     action, _ = policy.predict(obs)
-    env._begin_step(action)
+    env.apply_action(action)
     cfg = env.config
     loop = env.loop
     plant, controller = loop.plant, loop.controller
@@ -152,7 +152,7 @@ def run(peg_mm: int, offset_mm: tuple[float, float], mu: float, horizon_s: float
     peg_geoms = {g for g in range(model.ngeom) if model.geom_bodyid[g] == tool}
     pad_geoms = {g for g in peg_geoms if model.geom(g).name.startswith("peg_pad")}
     hole_pos, hole_rot = plant.hole_pose()
-    start_rot = env._start_rotation
+    start_rot = env.approach.rotation
     adm = controller.admittance
     joint = controller.joint
     n_ticks = round(horizon_s / cfg.controller.sampling_time_s)
@@ -164,8 +164,8 @@ def run(peg_mm: int, offset_mm: tuple[float, float], mu: float, horizon_s: float
     force_sum, force_count, outcome, success_t = 0.0, 0, "timeout", None
     k = n_ticks
     for k in range(n_ticks):
-        t = loop.time_s - env._t0
-        command = env._approach(t)
+        t = loop.time_s - env.episode_start_s
+        command = env.approach(t)
         ok = loop.tick(command)
         tip, rot = plant.tip_pose()
         tip_l = hole_rot.T @ (tip - hole_pos)
