@@ -383,6 +383,17 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
 
     add_video_arguments(video)
     video.set_defaults(func=_video)
+
+    horizon = _command(
+        sub, "horizon",
+        "success against the episode horizon (15, 30, 60, 120 s) from one long evaluation",
+        "An episode's first T seconds do not depend on its horizon, so one evaluation at a long\n"
+        "horizon (--env-kwargs max_episode_s=120) gives the success of every shorter one.\n"
+        "Writes DIR/horizon.md and DIR/horizon.png.")
+    from pih_gym.evaluation.horizon import add_arguments as add_horizon_arguments
+
+    add_horizon_arguments(horizon)
+    horizon.set_defaults(func=_horizon)
     return parser, sub
 
 
@@ -394,6 +405,12 @@ def _curves(args: argparse.Namespace) -> int:
 
 def _soak(args: argparse.Namespace) -> int:
     from pih_gym.soak import run
+
+    return run(args)
+
+
+def _horizon(args: argparse.Namespace) -> int:
+    from pih_gym.evaluation.horizon import run
 
     return run(args)
 
