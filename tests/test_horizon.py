@@ -49,3 +49,27 @@ def test_cli_writes_table_and_figure(tmp_path, capsys):
     assert "horizon.md" in capsys.readouterr().out
     with pytest.raises(SystemExit):
         main(["horizon", str(tmp_path), "--horizons", "120"])  # refused: exit 2 with the fix
+
+
+def test_the_first_seconds_of_an_episode_do_not_depend_on_its_horizon():
+    """What reading shorter horizons off one long evaluation rests on."""
+    import gymnasium as gym
+    import numpy as np
+
+    import pih_gym  # noqa: F401
+
+    def episode(horizon_s):
+        env = gym.make("pih_gym/PegInHole-v0", max_episode_s=horizon_s)
+        obs, _ = env.reset(seed=3, options={"hole_offset": (0.0, 0.004)})
+        observations, done = [obs], False
+        rng = np.random.default_rng(0)
+        while not done:
+            obs, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 15))
+            observations.append(obs)
+            done = terminated or truncated
+        env.close()
+        return np.array(observations)
+
+    short, long = episode(0.5), episode(1.0)
+    assert len(short) == 11 and len(long) == 21
+    np.testing.assert_array_equal(short, long[:len(short)])
