@@ -153,6 +153,7 @@ class _Model:
     depth: float
     r: float
     R: float
+    cop_fraction: float = 1.0  # the contact's lever as a fraction of the flat face's l(δ)
 
     @property
     def capture_radius(self) -> float:
@@ -160,7 +161,7 @@ class _Model:
 
 
 def _model(stiffness: object, friction: float, command_depth_m: float, peg_radius_m: float,
-           hole_radius_m: float) -> _Model:
+           hole_radius_m: float, cop_fraction: float = 1.0) -> _Model:
     try:
         K = np.asarray(stiffness, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -182,9 +183,12 @@ def _model(stiffness: object, friction: float, command_depth_m: float, peg_radiu
     if not R > r:
         raise ValueError(f"hole_radius_m must be > peg_radius_m (a positive clearance), got "
                          f"hole_radius_m = {R!r} <= peg_radius_m = {r!r}")
+    fraction = _finite_float(cop_fraction, "centre_of_pressure_fraction")
+    if not 0.0 <= fraction <= 1.0:
+        raise ValueError(f"centre_of_pressure_fraction must be in [0, 1], got {fraction!r}")
     C = st.compliance(K)  # raises ValueError for a singular K
     rows = tuple(tuple(float(v) for v in C[i]) for i in (st.X, st.Y, st.Z))
-    return _Model(rows, mu, depth, r, R)
+    return _Model(rows, mu, depth, r, R, fraction)
 
 
 # ----------------------------------------------------------------------------- the wrench
@@ -195,7 +199,7 @@ def _centre_of_pressure(model: _Model, hx: float, hy: float) -> tuple[float, flo
     # centre_of_pressure_distance loses its digits to cancellation (l = −21 mm at 1e-9 relative
     # for the 20 mm peg; 1e-5 relative is 0.2 nm, l there equals its limit r to 5e-6 relative).
     edge = model.capture_radius * (1.0 + 1e-5)
-    lever = st.centre_of_pressure_distance(max(d, edge), model.r, model.R)
+    lever = model.cop_fraction * st.centre_of_pressure_distance(max(d, edge), model.r, model.R)
     return -lever * hx / d, -lever * hy / d
 
 
@@ -304,6 +308,7 @@ def predict_capture(
     *,
     step_m: float = 25e-6,
     max_path_m: float | None = None,
+    centre_of_pressure_fraction: float = 1.0,
 ) -> CapturePrediction:
     """The paper's quasi-static equilibrium from one start offset (model: module docstring).
 
@@ -317,12 +322,18 @@ def predict_capture(
             double crossing of the margin inside one step would be missed).
         max_path_m: path length after which the outcome is ``"unresolved"``; default
             ``10 |h0| + 10 mm``.
+        centre_of_pressure_fraction: φ in [0, 1], the contact's centre of pressure at
+            ``φ l(δ)`` instead of the flat face's ``l(δ)`` (1: the paper's theory). A tilting
+            face on a stiff metal contact delivers only part of the moment (measured in
+            ``docs/fidelity/``: φ ≈ 0.22–0.38 at the stalled offsets); this is the theory with
+            that measured share, not a model of it.
 
     Raises ``ValueError`` naming the value for a non-finite offset, μ < 0, a K that is not a
     finite, invertible 6×6 matrix, ΔL ≤ 0, r ≤ 0 or R ≤ r.
     """
     h0 = _offset(start_offset_m, "start_offset_m")
-    model = _model(stiffness, friction, command_depth_m, peg_radius_m, hole_radius_m)
+    model = _model(stiffness, friction, command_depth_m, peg_radius_m, hole_radius_m,
+                   centre_of_pressure_fraction)
     step = _finite_float(step_m, "step_m")
     if not step > 0.0:
         raise ValueError(f"step_m must be > 0, got {step!r}")
@@ -512,6 +523,7 @@ def capture_map(
     hole_radius_m: float,
     *,
     step_m: float = 25e-6,
+    centre_of_pressure_fraction: float = 1.0,
 ) -> CaptureMap:
     """:func:`predict_capture` for each row of ``start_offsets_m`` (n, 2) [m], e.g.
     :func:`paper_grid_offsets_m` or :func:`square_grid_offsets_m`."""
@@ -519,7 +531,9 @@ def capture_map(
     if offsets.ndim != 2 or offsets.shape[1] != 2:
         raise ValueError(f"start_offsets_m must have shape (n, 2), got shape {offsets.shape}")
     predictions = [predict_capture(h, stiffness, friction, command_depth_m, peg_radius_m,
-                                   hole_radius_m, step_m=step_m) for h in offsets]
+                                   hole_radius_m, step_m=step_m,
+                                   centre_of_pressure_fraction=centre_of_pressure_fraction)
+                   for h in offsets]
     arrays = (
         offsets.copy(),
         np.array([p.final_offset_m for p in predictions]).reshape(-1, 2),

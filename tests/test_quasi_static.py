@@ -321,3 +321,32 @@ def test_capture_radius_closed_form(peg_mm):
         rho = capture_radius_m(direction, K, mu, DEPTH, r, R)
         assert rho == pytest.approx(rho0 - mu * 10.0 / 500.0, abs=1e-6)
     assert rho0 == pytest.approx({20: 0.007512, 30: 0.007259}[peg_mm], abs=1e-6)
+
+
+# ----------------------------------------------------------------------------- a partial moment
+@pytest.mark.parametrize("fraction", [0.25, 0.5, 0.8])
+def test_a_partial_centre_of_pressure_scales_the_drive(fraction):
+    # 1-D, μ = 0, hole at +5 mm on y: the drive is φ |c| f_z l(δ) = φ δ_set l(δ) / l(δ_set)
+    # (the design makes |c| f_z l(δ_set) = δ_set). The peg rests where the distance travelled
+    # equals that drive.
+    r, R = PEGS[20]
+    p = predict((0.0, 0.005), analytic(20), 0.0, centre_of_pressure_fraction=fraction)
+    l_set = st.centre_of_pressure_distance(DELTA_SET, r, R)
+    if p.outcome == "stalls":
+        delta = p.final_distance_m
+        drive = fraction * DELTA_SET * st.centre_of_pressure_distance(delta, r, R) / l_set
+        assert 0.005 - delta == pytest.approx(drive, abs=2e-7)
+    else:  # inserts: the drive exceeded the remaining distance all the way
+        assert fraction >= 0.66  # DESIGN.md: the axes need >= 66 % of the moment at μ = 0
+    np.testing.assert_allclose(p.start_drive_m, [0.0, fraction * DELTA_SET], rtol=1e-9)
+
+
+def test_full_and_no_centre_of_pressure_fraction():
+    full = predict((-0.005, 0.005), analytic(30), 0.1, peg_mm=30)
+    same = predict((-0.005, 0.005), analytic(30), 0.1, peg_mm=30,
+                   centre_of_pressure_fraction=1.0)
+    assert full.final_distance_m == same.final_distance_m
+    none = predict((0.0, 0.005), analytic(20), 0.0, centre_of_pressure_fraction=0.0)
+    assert none.outcome == "stalls" and none.final_distance_m == pytest.approx(0.005)
+    with pytest.raises(ValueError, match="centre_of_pressure_fraction must be in"):
+        predict((0.0, 0.005), analytic(20), 0.0, centre_of_pressure_fraction=1.5)
