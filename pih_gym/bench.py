@@ -30,6 +30,9 @@ so noisy numbers are visible. In-process figures are CPU time of this process
 (``time.process_time``), so other jobs on the machine inflate them less than wall time would;
 the multi-process throughputs are wall time and mean little on a loaded machine. Compare
 ratios measured in one run, not absolute times.
+
+``pih-gym bench --training`` measures training throughput instead
+(:mod:`pih_gym.training.throughput`).
 """
 
 from __future__ import annotations
@@ -564,7 +567,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="pih-gym bench", description=__doc__.split("\n")[0])
     parser.add_argument("--out", default=None, help="write the figures as JSON")
     parser.add_argument("--quick", action="store_true", help="short measurements (noisy)")
+    parser.add_argument("--training", action="store_true",
+                        help="instead: PPO and SAC training throughput per env layout against "
+                             "its env-only ceiling (pih_gym.training.throughput)")
     args = parser.parse_args(argv)
+    if args.training:
+        from pih_gym.training.throughput import main as training_main
+
+        training_main(args.out, args.quick)
+        if args.out:
+            print(f"wrote {args.out}", file=sys.stderr)
+        return 0
     result = run_benchmark(quick=args.quick)
     print(format_table(result))
     if args.out:

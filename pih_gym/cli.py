@@ -350,6 +350,9 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
         "process (docs/benchmark.md); run it on an idle machine.")
     bench.add_argument("--out", default=None, help="write the figures as JSON")
     bench.add_argument("--quick", action="store_true", help="short measurements (noisy)")
+    bench.add_argument("--training", action="store_true",
+                       help="instead: PPO/SAC training throughput per env layout against its "
+                            "env-only ceiling")
     bench.set_defaults(func=_bench)
 
     curves = _command(
@@ -407,7 +410,8 @@ def _video(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from pih_gym.bench import main as bench_main
 
-    argv = (["--out", args.out] if args.out else []) + (["--quick"] if args.quick else [])
+    argv = (["--out", args.out] if args.out else []) + (["--quick"] if args.quick else []) + \
+        (["--training"] if args.training else [])
     return bench_main(argv)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 
@@ -45,3 +46,48 @@ def test_cli_writes_json(tmp_path, monkeypatch):
     out2 = tmp_path / "cli.json"
     assert cli_main(["bench", "--quick", "--out", str(out2)]) == 0
     assert json.loads(out2.read_text()) == {"fake": True}
+
+
+def _positive_finite(value) -> bool:
+    return isinstance(value, float | int) and math.isfinite(value) and value > 0
+
+
+def test_training_benchmark_reports_every_figure_per_layout_and_algo(tmp_path):
+    from pih_gym.training.throughput import format_training_table, run_training_benchmark
+
+    result = run_training_benchmark(quick=True, layouts=(("subproc", 2), ("batched", 2)))
+    assert set(result["layouts"]) == {"subproc(2)", "batched(2)"}
+    for key, figures in result["layouts"].items():
+        assert len(figures["env_only_windows_steps_per_s"]) == 3  # before, between, after
+        assert all(map(_positive_finite, figures["env_only_windows_steps_per_s"]))
+        for algo in ("ppo", "sac"):
+            f = figures[algo]
+            assert f["agent_steps"] >= result["budgets"][f"{algo}_steps"]
+            for name in ("learn_wall_s", "training_steps_per_s", "env_only_steps_per_s",
+                         "learner_s", "learner_s_per_update", "training_over_env_only"):
+                assert _positive_finite(f[name]), (key, algo, name, f[name])
+            assert abs(f["training_steps_per_s"] - f["agent_steps"] / f["learn_wall_s"]) < 1e-9
+            assert 0 < f["learner_fraction"] < 1  # the updates are part of the learn time
+            assert f["learner_updates"] >= 1
+            assert all(map(_positive_finite, f["over_subproc"].values()))
+        # SAC's shipped train_freq=1, gradient_steps=1: one update per vector step
+        assert figures["sac"]["updates_per_agent_step"] == 1 / figures["n_envs"]
+        assert figures["ppo"]["rollout_samples"] == result["budgets"]["rollout_samples"]
+    base = result["layouts"]["subproc(2)"]
+    assert all(v == 1.0 for algo in ("ppo", "sac") for v in base[algo]["over_subproc"].values())
+    assert "batched(2)" in format_training_table(result)
+    json.dumps(result)
+
+
+def test_cli_training_flag_runs_the_training_benchmark(tmp_path, monkeypatch):
+    import pih_gym.bench as bench
+    import pih_gym.training.throughput as throughput
+
+    monkeypatch.setattr(bench, "run_benchmark", lambda quick: pytest.fail("tick bench ran"))
+    monkeypatch.setattr(throughput, "run_training_benchmark", lambda quick: {"training": quick})
+    monkeypatch.setattr(throughput, "format_training_table", lambda result: "table")
+    from pih_gym.cli import main as cli_main
+
+    out = tmp_path / "training.json"
+    assert cli_main(["bench", "--training", "--quick", "--out", str(out)]) == 0
+    assert json.loads(out.read_text()) == {"training": True}

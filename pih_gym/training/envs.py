@@ -5,6 +5,12 @@ interpreter, never a fork of a process holding MuJoCo/torch state), each of whic
 ``torch.set_num_threads(1)`` first (DESIGN.md: two torch threads on two cores slowed SB3's
 update 5–10×). ``n_envs == 1`` uses ``DummyVecEnv`` in the learner's process. Every env is
 wrapped in SB3's ``Monitor`` with ``info_keywords=("is_success",)``.
+
+:func:`make_layout_vec_env` builds the training envs in one of the :data:`LAYOUTS`:
+``subproc`` (the above), ``batched`` (:class:`~pih_gym.training.vec_env.BatchedPegInHoleVecEnv`:
+all envs on one batched loop in the learner's process) or ``subproc-batched``
+(:class:`~pih_gym.training.vec_env.SubprocBatchedVecEnv`: a batched loop per worker process);
+the batched layouts are wrapped in SB3's ``VecMonitor`` (same statistics and ``is_success``).
 """
 
 from __future__ import annotations
@@ -99,3 +105,41 @@ def evaluation_factories(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int
     threads = 1 if n_envs > 1 else None
     return [EnvFactory(env_id, dict(env_kwargs), max_episode_steps, None, offsets[i::n_envs],
                        torch_threads=threads) for i in range(n_envs)]
+
+
+LAYOUTS = ("subproc", "batched", "subproc-batched")
+"""Env layouts of :func:`make_layout_vec_env`."""
+
+
+def make_layout_vec_env(layout: str, env_id: str, env_kwargs: Mapping[str, Any], n_envs: int,
+                        max_episode_steps: int, monitor_dir: str | Path | None,
+                        start_method: str = "forkserver", workers: int = 2):
+    """The ``n_envs`` training envs of ``env_id`` in ``layout`` (one of :data:`LAYOUTS`), env
+    ``i`` seeded ``s + i`` by ``venv.seed(s)`` in every layout. ``workers``: processes of
+    ``subproc-batched`` (at most ``n_envs``). The batched layouts write one ``VecMonitor`` CSV
+    ``monitor_dir/train.monitor.csv``; their envs truncate at ``max_episode_steps`` (the
+    config's horizon, which the single envs' ``TimeLimit`` also uses)."""
+    if layout not in LAYOUTS:
+        raise ValueError(f"layout must be one of {LAYOUTS}, got {layout!r}")
+    if layout == "subproc":
+        return make_vec_env(training_factories(env_id, env_kwargs, n_envs, max_episode_steps,
+                                               monitor_dir), start_method)
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from pih_gym.envs.registry import env_config
+
+    config = env_config(env_id, env_kwargs)
+    if config.max_episode_steps != max_episode_steps:
+        raise ValueError(f"layout {layout!r} truncates at the config's horizon "
+                         f"({config.max_episode_steps} steps), got max_episode_steps="
+                         f"{max_episode_steps}")
+    if layout == "batched":
+        from pih_gym.training.vec_env import BatchedPegInHoleVecEnv
+
+        venv = BatchedPegInHoleVecEnv(n_envs, config)
+    else:
+        from pih_gym.training.vec_env import SubprocBatchedVecEnv
+
+        venv = SubprocBatchedVecEnv(n_envs, config, workers=workers, start_method=start_method)
+    filename = None if monitor_dir is None else str(Path(monitor_dir) / "train")
+    return VecMonitor(venv, filename=filename, info_keywords=("is_success",))
