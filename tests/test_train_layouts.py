@@ -129,3 +129,93 @@ def test_invalid_worker_counts_raise():
             SubprocBatchedVecEnv(2, workers=workers)
     with pytest.raises(ValueError, match="layout"):
         make_layout_vec_env("threads", ENV_ID, {}, 2, 300, None)
+    from pih_gym.training.config import resolve_config
+
+    with pytest.raises(ValueError, match=r"layout must be one of .* got 'threads'"):
+        resolve_config("ppo", ENV_ID, layout="threads")
+    assert resolve_config("ppo", ENV_ID).layout == "subproc"  # today's layout stays the default
+
+
+def _monitor_episodes(monitor_dir) -> list[tuple[int, bool, float]]:
+    """(length, is_success, return) of every episode in the Monitor/VecMonitor CSVs."""
+    import csv
+
+    episodes = []
+    for path in sorted(monitor_dir.glob("train_*.monitor.csv")):
+        with path.open() as handle:
+            assert handle.readline().startswith("#")  # SB3's JSON header line
+            episodes += [(int(row["l"]), row["is_success"] == "True", float(row["r"]))
+                         for row in csv.DictReader(handle)]
+    return sorted(episodes)
+
+
+def test_monitor_episode_counts_equal_those_of_single_envs_across_autoresets(tmp_path):
+    n, seed, horizon = 3, 3, env_config(ENV_ID, SHORT).max_episode_steps
+    rng = np.random.default_rng(2)
+    actions = [rng.uniform(-1, 1, (n, 15)).astype(np.float32) for _ in range(3 * horizon - 2)]
+    found = {}
+    for layout in LAYOUTS:
+        (tmp_path / layout).mkdir()
+        venv = make_layout_vec_env(layout, ENV_ID, SHORT, n, horizon, tmp_path / layout,
+                                   workers=2)
+        try:
+            venv.seed(seed)
+            venv.reset()
+            for a in actions:
+                venv.step(a)
+        finally:
+            venv.close()
+        found[layout] = _monitor_episodes(tmp_path / layout)
+    single = found["subproc"]  # SB3's Monitor around each single env
+    assert len(single) == 2 * n  # 3 horizons minus 2 steps: two whole episodes per env
+    for layout in ("batched", "subproc-batched"):
+        assert len(found[layout]) == len(single), layout
+        assert [e[:2] for e in found[layout]] == [e[:2] for e in single], layout
+        np.testing.assert_allclose([e[2] for e in found[layout]], [e[2] for e in single],
+                                   rtol=1e-5, err_msg=layout)  # float32 vs float64 sums
+
+
+TINY_PPO = {"policy": "MlpPolicy", "n_timesteps": 128, "n_envs": 2, "normalize": True,
+            "n_steps": 32, "batch_size": 32, "n_epochs": 2, "policy_kwargs": {"net_arch": [32]}}
+
+
+@pytest.mark.slow  # trains (three short PPO runs)
+def test_training_on_subproc_batched_is_reproducible_and_resumes(tmp_path):
+    import json
+
+    import yaml
+
+    from pih_gym.training.config import TrainConfig, resolve_config
+    from pih_gym.training.run import load_trained, resume, train
+
+    hyperparams = tmp_path / "ppo.yml"
+    hyperparams.write_text(yaml.safe_dump({ENV_ID: TINY_PPO}))
+    config = resolve_config("ppo", ENV_ID, hyperparams_file=hyperparams,
+                            env_kwargs={"max_episode_s": 0.5}, seed=4, eval_freq=0,
+                            checkpoint_freq=64, layout="subproc-batched")
+    assert TrainConfig.load(_saved(config, tmp_path)).layout == "subproc-batched"
+    runs = [train(config, tmp_path / f"run{k}", progress_bar=False, verbose=0)
+            for k in range(2)]
+    models = [load_trained(r.model_path)[0] for r in runs]
+    for a, b in zip(models[0].policy.state_dict().values(), models[1].policy.state_dict().values(),
+                    strict=True):
+        assert np.array_equal(a.numpy(), b.numpy())  # same seed, same layout: same learning
+    stats = [load_trained(r.model_path)[1] for r in runs]
+    np.testing.assert_array_equal(stats[0].obs_rms.mean, stats[1].obs_rms.mean)
+    episodes = [_monitor_episodes(r.run_dir / "logs" / "run_1") for r in runs]
+    assert episodes[0] == episodes[1] and len(episodes[0]) >= 2 * 2  # 10-step episodes
+    throughput = json.loads((runs[0].run_dir / "throughput.json").read_text())
+    assert throughput["invocations"][0]["layout"] == "subproc-batched"
+
+    resumed = resume(runs[0].run_dir, total_timesteps=192, progress_bar=False, verbose=0)
+    assert (resumed.start_timesteps, resumed.num_timesteps) == (128, 192)
+    model, norm = load_trained(resumed.model_path)
+    assert model.num_timesteps == 192
+    assert norm.obs_rms.count > stats[0].obs_rms.count  # the statistics went on from the run's
+    assert _monitor_episodes(runs[0].run_dir / "logs" / "run_2")
+
+
+def _saved(config, tmp_path):
+    path = tmp_path / "config.yml"
+    path.write_text(config.to_yaml())
+    return path

@@ -34,6 +34,7 @@ import yaml
 
 from pih_gym.config import lists_to_tuples, parse_assignments
 from pih_gym.envs.registry import ENV_IDS, env_config
+from pih_gym.training.envs import LAYOUTS
 from pih_gym.validation import integer_at_least, is_number
 
 ALGOS = ("ppo", "sac")
@@ -317,7 +318,14 @@ class TrainConfig:
     total_timesteps: int
     """Budget of the run in agent steps, counted from 0 (a resumed run trains the rest)."""
     n_envs: int = 1
-    """Parallel training envs: ``SubprocVecEnv`` when > 1, else ``DummyVecEnv``."""
+    """Parallel training envs, in :attr:`layout`."""
+    layout: str = "subproc"
+    """Where the training envs run (:data:`~pih_gym.training.envs.LAYOUTS`): ``subproc``,
+    single monitored envs in ``SubprocVecEnv`` workers when ``n_envs`` > 1 (else
+    ``DummyVecEnv``); ``batched``, one ``BatchedPegInHoleVecEnv`` in the learner's process;
+    ``subproc-batched``, a ``SubprocBatchedVecEnv`` with one worker per CPU (at most
+    ``n_envs``). Env ``i`` steps bit for bit the same in every layout and worker count
+    (``tests/test_train_layouts.py``)."""
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     """``gymnasium.make`` keywords of every training and evaluation env."""
     seed: int = 0
@@ -348,6 +356,8 @@ class TrainConfig:
                           ("keep_checkpoints", 1), ("eval_freq", 0), ("eval_n_envs", 1),
                           ("torch_threads", 1), ("seed", 0)):
             integer_at_least(name, getattr(self, name), low)
+        if self.layout not in LAYOUTS:
+            raise ValueError(f"layout must be one of {LAYOUTS}, got {self.layout!r}")
         if self.start_method not in ("forkserver", "spawn"):
             raise ValueError(f"start_method must be 'forkserver' or 'spawn', "
                              f"got {self.start_method!r}")

@@ -117,7 +117,8 @@ def make_layout_vec_env(layout: str, env_id: str, env_kwargs: Mapping[str, Any],
     """The ``n_envs`` training envs of ``env_id`` in ``layout`` (one of :data:`LAYOUTS`), env
     ``i`` seeded ``s + i`` by ``venv.seed(s)`` in every layout. ``workers``: processes of
     ``subproc-batched`` (at most ``n_envs``). The batched layouts write one ``VecMonitor`` CSV
-    ``monitor_dir/train.monitor.csv``; their envs truncate at ``max_episode_steps`` (the
+    ``monitor_dir/train_batched.monitor.csv`` for all envs (the ``train_*.monitor.csv`` that
+    :mod:`~pih_gym.training.curves` reads); their envs truncate at ``max_episode_steps`` (the
     config's horizon, which the single envs' ``TimeLimit`` also uses)."""
     if layout not in LAYOUTS:
         raise ValueError(f"layout must be one of {LAYOUTS}, got {layout!r}")
@@ -141,5 +142,5 @@ def make_layout_vec_env(layout: str, env_id: str, env_kwargs: Mapping[str, Any],
         from pih_gym.training.vec_env import SubprocBatchedVecEnv
 
         venv = SubprocBatchedVecEnv(n_envs, config, workers=workers, start_method=start_method)
-    filename = None if monitor_dir is None else str(Path(monitor_dir) / "train")
+    filename = None if monitor_dir is None else str(Path(monitor_dir) / "train_batched")
     return VecMonitor(venv, filename=filename, info_keywords=("is_success",))

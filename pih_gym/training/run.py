@@ -151,7 +151,7 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
         HeldOutEvalCallback,
         PublishBestCallback,
     )
-    from pih_gym.training.envs import make_vec_env, training_factories
+    from pih_gym.training.envs import make_layout_vec_env
 
     run_dir = Path(run_dir)
     features = optional_features()
@@ -205,9 +205,9 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
     log_dir = run_dir / "logs" / f"run_{invocation}"
     log_dir.mkdir(parents=True, exist_ok=True)
     interface_kwargs = policy_env_kwargs(config.env_id, config.env_kwargs)
-    venv = make_vec_env(training_factories(config.env_id, config.env_kwargs, config.n_envs,
-                                           config.max_episode_steps, log_dir),
-                        config.start_method)
+    venv = make_layout_vec_env(config.layout, config.env_id, config.env_kwargs, config.n_envs,
+                               config.max_episode_steps, log_dir, config.start_method,
+                               workers=min(config.n_envs, os.cpu_count() or 1))
     eval_venv = None
     model = None
     try:
@@ -258,7 +258,7 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
         checkpoint_s = checkpoints.elapsed_s + time.perf_counter() - tick
         record = _throughput_record(invocation, start_timesteps, int(model.num_timesteps), wall,
                                     evaluation.elapsed_s if evaluation else 0.0, checkpoint_s,
-                                    config.n_envs, interrupted)
+                                    config.n_envs, interrupted, config.layout)
         _append_throughput(run_dir, record)
         if interrupted:
             raise KeyboardInterrupt(f"interrupted; checkpoint {checkpoint.path} "
@@ -344,7 +344,8 @@ def _evaluation_env(config: TrainConfig, seed: int) -> Any:
 
 
 def _throughput_record(invocation: int, start: int, end: int, wall_s: float, eval_s: float,
-                       checkpoint_s: float, n_envs: int, interrupted: bool) -> dict[str, Any]:
+                       checkpoint_s: float, n_envs: int, interrupted: bool,
+                       layout: str = "subproc") -> dict[str, Any]:
     steps = end - start
     busy = wall_s - eval_s - checkpoint_s
     return {
@@ -354,7 +355,7 @@ def _throughput_record(invocation: int, start: int, end: int, wall_s: float, eva
         "eval_s": round(eval_s, 3), "checkpoint_s": round(checkpoint_s, 3),
         "steps_per_s_excluding_eval_and_checkpoints": round(steps / busy, 2) if busy > 0
         else None,
-        "n_envs": n_envs, "interrupted": interrupted,
+        "n_envs": n_envs, "layout": layout, "interrupted": interrupted,
     }
 
 

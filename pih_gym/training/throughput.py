@@ -139,8 +139,10 @@ def _layout_envs(layout: str, n_envs: int, workers: int) -> Any:
                                env_config(ENV_ID, {}).max_episode_steps, None, workers=workers)
 
 
-DEFAULT_LAYOUTS: tuple[tuple[str, int], ...] = (("subproc", 2), ("batched", 16))
-"""(layout, n_envs) measured by default: today's ``pih-gym train`` layout and the batched env."""
+DEFAULT_LAYOUTS: tuple[tuple[str, int], ...] = (("subproc", 2), ("batched", 16),
+                                                ("subproc-batched", 16))
+"""(layout, n_envs) measured by default: today's ``pih-gym train`` layout, the batched env in
+this process, and a batched env of 8 in each of 2 workers."""
 
 
 def measure_layout(layout: str, n_envs: int, *, workers: int = 2, window_steps: int,
