@@ -55,14 +55,19 @@ def _positive_finite(value) -> bool:
 def test_training_benchmark_reports_every_figure_per_layout_and_algo(tmp_path):
     from pih_gym.training.throughput import format_training_table, run_training_benchmark
 
-    result = run_training_benchmark(quick=True, layouts=(("subproc", 2), ("batched", 2)))
-    assert set(result["layouts"]) == {"subproc(2)", "batched(2)"}
+    result = run_training_benchmark(quick=True, layouts=(("subproc", 2), ("batched", 4)))
+    assert set(result["layouts"]) == {"subproc(2)", "batched(4)"}
     for key, figures in result["layouts"].items():
-        assert len(figures["env_only_windows_steps_per_s"]) == 3  # before, between, after
+        runs = ("ppo", "sac") if key == "subproc(2)" else ("ppo", "sac", "sac_equal_updates")
+        assert set(runs) <= set(figures) and (key == "batched(4)" or
+                                              "sac_equal_updates" not in figures)
+        # a window before the first training and one after each
+        assert len(figures["env_only_windows_steps_per_s"]) == len(runs) + 1
         assert all(map(_positive_finite, figures["env_only_windows_steps_per_s"]))
-        for algo in ("ppo", "sac"):
+        for algo in runs:
             f = figures[algo]
-            assert f["agent_steps"] >= result["budgets"][f"{algo}_steps"]
+            budget = result["budgets"]["ppo_steps" if algo == "ppo" else "sac_steps"]
+            assert f["agent_steps"] >= budget
             for name in ("learn_wall_s", "training_steps_per_s", "env_only_steps_per_s",
                          "learner_s", "learner_s_per_update", "training_over_env_only"):
                 assert _positive_finite(f[name]), (key, algo, name, f[name])
@@ -75,7 +80,10 @@ def test_training_benchmark_reports_every_figure_per_layout_and_algo(tmp_path):
         assert figures["ppo"]["rollout_samples"] == result["budgets"]["rollout_samples"]
     base = result["layouts"]["subproc(2)"]
     assert all(v == 1.0 for algo in ("ppo", "sac") for v in base[algo]["over_subproc"].values())
-    assert "batched(2)" in format_training_table(result)
+    # gradient_steps 2 per vector step of 4 envs: the shipped 2-env run's 0.5 per agent step
+    equal = result["layouts"]["batched(4)"]["sac_equal_updates"]
+    assert equal["updates_per_agent_step"] == base["sac"]["updates_per_agent_step"] == 0.5
+    assert "batched(4) | sac_equal_updates" in format_training_table(result)
     json.dumps(result)
 
 

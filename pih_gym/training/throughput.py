@@ -18,7 +18,9 @@ process; ``subproc-batched``: a batched loop of ``N / W`` envs in each of ``W`` 
   rollout is ``rollout_samples`` agent steps over all envs (``rollouts`` rollouts, each followed
   by its 10-epoch update); SAC ``learning_starts`` shortened, ``train_freq`` / ``gradient_steps``
   as shipped (per vector step, so the updates per agent step fall as ``n_envs`` grows:
-  ``updates_per_agent_step``);
+  ``updates_per_agent_step``); ``sac_equal_updates``: the same with ``gradient_steps`` scaled so
+  the layout makes the shipped 2-env run's updates per agent step (0.5), the issue's
+  comparison at equal learning work;
 * ``learner_s`` — wall time inside SB3's ``train()`` (the gradient updates; wrapped and timed),
   ``learner_fraction`` = ``learner_s`` / learn wall time, ``learner_updates`` (PPO: ``train()``
   calls; SAC: gradient steps) and ``learner_s_per_update``;
@@ -148,8 +150,9 @@ this process, and a batched env of 8 in each of 2 workers."""
 def measure_layout(layout: str, n_envs: int, *, workers: int = 2, window_steps: int,
                    ppo_steps: int, sac_steps: int, rollout_samples: int,
                    learning_starts: int, quick: bool) -> dict[str, Any]:
-    """The figures of one layout: env-only windows around PPO and SAC training on one vector
-    env (built once, so every figure uses the same envs and processes)."""
+    """The figures of one layout: env-only windows around PPO and SAC training (and
+    ``sac_equal_updates``) on one vector env (built once, so every figure uses the same envs
+    and processes)."""
     venv = _layout_envs(layout, n_envs, workers)
     try:
         env_only_window(venv, max(n_envs, window_steps // 8))  # first use: caches, page faults
@@ -157,21 +160,42 @@ def measure_layout(layout: str, n_envs: int, *, workers: int = 2, window_steps: 
         out: dict[str, Any] = {"layout": layout, "n_envs": n_envs}
         if layout == "subproc-batched":
             out["workers"] = workers
-        for algo, steps in (("ppo", ppo_steps), ("sac", sac_steps)):
+        runs = [("ppo", "ppo", ppo_steps), ("sac", "sac", sac_steps)]
+        if equal_updates_gradient_steps(n_envs) is not None:
+            runs.append(("sac_equal_updates", "sac", sac_steps))
+        for name, algo, steps in runs:
             hp = algo_hyperparams(algo, n_envs, rollout_samples=rollout_samples,
                                   learning_starts=learning_starts, quick=quick)
+            if name == "sac_equal_updates":
+                hp["gradient_steps"] = equal_updates_gradient_steps(n_envs)
             figures = measure_training(venv, algo, hp, steps)
             windows.append(env_only_window(venv, window_steps))
             ceiling = (windows[-2] + windows[-1]) / 2
             figures["env_only_steps_per_s"] = ceiling
             figures["training_over_env_only"] = figures["training_steps_per_s"] / ceiling
-            out[algo] = figures
+            out[name] = figures
         out["env_only_windows_steps_per_s"] = windows
     finally:
         venv.close()
     return out
 
 
+def equal_updates_gradient_steps(n_envs: int) -> int | None:
+    """SAC ``gradient_steps`` that give ``n_envs`` envs the shipped updates per agent step
+    (shipped: ``gradient_steps / (train_freq * n_envs)`` of the YAML's own ``n_envs``), or None
+    when that is the shipped value or not a whole number of steps."""
+    from pih_gym.training.config import default_hyperparams_path, load_hyperparams
+
+    hp = load_hyperparams(default_hyperparams_path("sac"), "sac", ENV_ID)
+    shipped_n, steps = int(hp.get("n_envs", 1)), int(hp.get("gradient_steps", 1))
+    if n_envs == shipped_n or (steps * n_envs) % shipped_n:
+        return None
+    return steps * n_envs // shipped_n
+
+
+ALGO_RUNS = ("ppo", "sac", "sac_equal_updates")
+"""The trainings of a layout (``sac_equal_updates`` only where ``n_envs`` differs from the
+YAML's)."""
 RATIO_KEYS = ("training_steps_per_s", "env_only_steps_per_s", "learner_s_per_update")
 
 
@@ -195,9 +219,11 @@ def run_training_benchmark(quick: bool = False,
     base = next((v for k, v in result["layouts"].items() if k.startswith("subproc(")), None)
     if base is not None:
         for figures in result["layouts"].values():
-            for algo in ("ppo", "sac"):
-                figures[algo]["over_subproc"] = {
-                    k: figures[algo][k] / base[algo][k] for k in RATIO_KEYS}
+            for name in ALGO_RUNS:
+                if name in figures:  # sac_equal_updates: against subproc's shipped SAC
+                    reference = base[name.removesuffix("_equal_updates")]
+                    figures[name]["over_subproc"] = {
+                        k: figures[name][k] / reference[k] for k in RATIO_KEYS}
     return result
 
 
@@ -205,7 +231,7 @@ def format_training_table(result: dict[str, Any]) -> str:
     lines = ["| layout | algo | training steps/s | env-only steps/s | training / env-only | "
              "learner share | s per update | training / subproc |", "|---" * 8 + "|"]
     for key, figures in result["layouts"].items():
-        for algo in ("ppo", "sac"):
+        for algo in (name for name in ALGO_RUNS if name in figures):
             f = figures[algo]
             over = f.get("over_subproc", {}).get("training_steps_per_s")
             lines.append(f"| {key} | {algo} | {f['training_steps_per_s']:.1f} | "
