@@ -69,10 +69,13 @@ def test_training_benchmark_reports_every_figure_per_layout_and_algo(tmp_path):
             budget = result["budgets"]["ppo_steps" if algo == "ppo" else "sac_steps"]
             assert f["agent_steps"] >= budget
             for name in ("learn_wall_s", "training_steps_per_s", "env_only_steps_per_s",
-                         "learner_s", "learner_s_per_update", "training_over_env_only"):
+                         "learner_s", "learner_s_per_update", "training_over_env_only",
+                         "env_step_s", "other_s"):
                 assert _positive_finite(f[name]), (key, algo, name, f[name])
             assert abs(f["training_steps_per_s"] - f["agent_steps"] / f["learn_wall_s"]) < 1e-9
             assert 0 < f["learner_fraction"] < 1  # the updates are part of the learn time
+            parts = f["learner_s"] + f["env_step_s"] + f["other_s"]
+            assert abs(parts - f["learn_wall_s"]) < 1e-9
             assert f["learner_updates"] >= 1
             assert all(map(_positive_finite, f["over_subproc"].values()))
         # SAC's shipped train_freq=1, gradient_steps=1: one update per vector step

@@ -21,6 +21,10 @@ process; ``subproc-batched``: a batched loop of ``N / W`` envs in each of ``W`` 
   ``updates_per_agent_step``); ``sac_equal_updates``: the same with ``gradient_steps`` scaled so
   the layout makes the shipped 2-env run's updates per agent step (0.5), the issue's
   comparison at equal learning work;
+* ``env_step_s`` — wall time the learner's process spends in the layout's ``step_async`` +
+  ``step_wait`` during ``learn`` (the physics, or waiting for the workers' physics and pipes);
+  ``other_s`` — the rest of the learn time outside ``train()``: policy inference, VecNormalize,
+  the rollout/replay buffer, SB3's bookkeeping (the profile of where the time goes);
 * ``learner_s`` — wall time inside SB3's ``train()`` (the gradient updates; wrapped and timed),
   ``learner_fraction`` = ``learner_s`` / learn wall time, ``learner_updates`` (PPO: ``train()``
   calls; SAC: gradient steps) and ``learner_s_per_update``;
@@ -61,6 +65,22 @@ def _timed_train(model: Any, record: dict[str, float]) -> None:
             record["learner_updates"] += int(steps)
 
     model.train = timed
+
+
+def _timed_steps(venv: Any, record: dict[str, float]) -> None:
+    """Wrap ``venv.step_async`` / ``step_wait`` (this instance only) so ``record["env_step_s"]``
+    sums the wall time the learner's process spends in the layout's vector step."""
+    for name in ("step_async", "step_wait"):
+        method = getattr(venv, name)
+
+        def timed(*args: Any, _method: Callable[..., Any] = method, **kwargs: Any) -> Any:
+            start = time.perf_counter()
+            try:
+                return _method(*args, **kwargs)
+            finally:
+                record["env_step_s"] += time.perf_counter() - start
+
+        setattr(venv, name, timed)
 
 
 def env_only_window(venv: Any, agent_steps: int, seed: int = 0) -> float:
@@ -112,14 +132,21 @@ def measure_training(venv: Any, algo: str, hp: dict[str, Any], agent_steps: int,
     venv.seed(seed)
     model = algo_class(algo)(env=env, seed=seed, device="cpu", verbose=0,
                              **algo_kwargs(algo, hp))
-    record = {"learner_s": 0.0, "learner_updates": 0}
+    record = {"learner_s": 0.0, "learner_updates": 0, "env_step_s": 0.0}
     _timed_train(model, record)
+    _timed_steps(venv, record)
     start = time.perf_counter()
-    model.learn(agent_steps)
-    wall = time.perf_counter() - start
+    try:
+        model.learn(agent_steps)
+    finally:
+        wall = time.perf_counter() - start
+        for name in ("step_async", "step_wait"):  # the class's own methods again
+            vars(venv).pop(name, None)
     steps = int(model.num_timesteps)
     out: dict[str, Any] = {
         "agent_steps": steps, "learn_wall_s": wall, "training_steps_per_s": steps / wall,
+        "env_step_s": record["env_step_s"],
+        "other_s": wall - record["learner_s"] - record["env_step_s"],
         "learner_s": record["learner_s"], "learner_fraction": record["learner_s"] / wall,
         "learner_updates": record["learner_updates"],
         "learner_s_per_update": record["learner_s"] / max(1, record["learner_updates"]),
@@ -229,14 +256,18 @@ def run_training_benchmark(quick: bool = False,
 
 def format_training_table(result: dict[str, Any]) -> str:
     lines = ["| layout | algo | training steps/s | env-only steps/s | training / env-only | "
-             "learner share | s per update | training / subproc |", "|---" * 8 + "|"]
+             "learner share | env step share | other share | s per update | "
+             "training / subproc |", "|---" * 10 + "|"]
     for key, figures in result["layouts"].items():
         for algo in (name for name in ALGO_RUNS if name in figures):
             f = figures[algo]
             over = f.get("over_subproc", {}).get("training_steps_per_s")
             lines.append(f"| {key} | {algo} | {f['training_steps_per_s']:.1f} | "
                          f"{f['env_only_steps_per_s']:.1f} | {f['training_over_env_only']:.2f} | "
-                         f"{f['learner_fraction']:.2f} | {f['learner_s_per_update']:.4f} | "
+                         f"{f['learner_fraction']:.2f} | "
+                         f"{f['env_step_s'] / f['learn_wall_s']:.2f} | "
+                         f"{f['other_s'] / f['learn_wall_s']:.2f} | "
+                         f"{f['learner_s_per_update']:.4f} | "
                          f"{'' if over is None else f'{over:.2f}'} |")
     return "\n".join(lines)
 
