@@ -179,7 +179,7 @@ TINY_PPO = {"policy": "MlpPolicy", "n_timesteps": 128, "n_envs": 2, "normalize":
             "n_steps": 32, "batch_size": 32, "n_epochs": 2, "policy_kwargs": {"net_arch": [32]}}
 
 
-@pytest.mark.slow  # trains (three short PPO runs)
+@pytest.mark.slow  # trains (three short PPO runs, with held-out evaluations)
 def test_training_on_subproc_batched_is_reproducible_and_resumes(tmp_path):
     import json
 
@@ -191,7 +191,8 @@ def test_training_on_subproc_batched_is_reproducible_and_resumes(tmp_path):
     hyperparams = tmp_path / "ppo.yml"
     hyperparams.write_text(yaml.safe_dump({ENV_ID: TINY_PPO}))
     config = resolve_config("ppo", ENV_ID, hyperparams_file=hyperparams,
-                            env_kwargs={"max_episode_s": 0.5}, seed=4, eval_freq=0,
+                            env_kwargs={"max_episode_s": 0.5}, seed=4, eval_freq=64,
+                            eval_offsets_m=((0.003, 0.002), (-0.003, -0.002)),
                             checkpoint_freq=64, layout="subproc-batched")
     assert TrainConfig.load(_saved(config, tmp_path)).layout == "subproc-batched"
     runs = [train(config, tmp_path / f"run{k}", progress_bar=False, verbose=0)
@@ -204,6 +205,9 @@ def test_training_on_subproc_batched_is_reproducible_and_resumes(tmp_path):
     np.testing.assert_array_equal(stats[0].obs_rms.mean, stats[1].obs_rms.mean)
     episodes = [_monitor_episodes(r.run_dir / "logs" / "run_1") for r in runs]
     assert episodes[0] == episodes[1] and len(episodes[0]) >= 2 * 2  # 10-step episodes
+    evaluations = [np.load(r.run_dir / "eval" / "evaluations.npz") for r in runs]
+    assert list(evaluations[0]["timesteps"]) == [64, 128]  # VecNormalize synced to the eval env
+    np.testing.assert_array_equal(evaluations[0]["results"], evaluations[1]["results"])
     throughput = json.loads((runs[0].run_dir / "throughput.json").read_text())
     assert throughput["invocations"][0]["layout"] == "subproc-batched"
 

@@ -53,6 +53,8 @@ class EnvFactory:
     """Held-out hole offsets cycled through per episode (evaluation envs)."""
     torch_threads: int | None = 1
     """``torch.set_num_threads`` before building the env (None: leave as is)."""
+    monitor: bool = True
+    """Wrap the env in ``Monitor`` (False: the vector env gets a ``VecMonitor`` instead)."""
 
     def __call__(self) -> gym.Env:
         if self.torch_threads is not None:
@@ -67,6 +69,8 @@ class EnvFactory:
                        **dict(self.env_kwargs))
         if self.offsets_m:
             env = HeldOutOffsets(env, self.offsets_m)
+        if not self.monitor:
+            return env
         return Monitor(env, filename=self.monitor_file, info_keywords=("is_success",))
 
 
@@ -94,17 +98,18 @@ def training_factories(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int,
 
 
 def evaluation_factories(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int,
-                         max_episode_steps: int, offsets_m: Sequence[tuple[float, float]]
-                         ) -> list[EnvFactory]:
+                         max_episode_steps: int, offsets_m: Sequence[tuple[float, float]],
+                         monitor: bool = True) -> list[EnvFactory]:
     """Evaluation env ``i`` of ``n`` cycles through ``offsets_m[i::n]``, so an evaluation of
-    ``len(offsets_m)`` episodes (SB3 splits them evenly among the envs) runs each offset once."""
+    ``len(offsets_m)`` episodes (SB3 splits them evenly among the envs) runs each offset once.
+    ``monitor=False``: no ``Monitor`` (for a ``VecMonitor`` over the vector env)."""
     if len(offsets_m) % n_envs:
         raise ValueError(f"{len(offsets_m)} evaluation offsets cannot be split evenly among "
                          f"{n_envs} evaluation envs")
     offsets = tuple((float(dx), float(dy)) for dx, dy in offsets_m)
     threads = 1 if n_envs > 1 else None
     return [EnvFactory(env_id, dict(env_kwargs), max_episode_steps, None, offsets[i::n_envs],
-                       torch_threads=threads) for i in range(n_envs)]
+                       torch_threads=threads, monitor=monitor) for i in range(n_envs)]
 
 
 LAYOUTS = ("subproc", "batched", "subproc-batched")

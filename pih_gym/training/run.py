@@ -329,13 +329,19 @@ def _model(config: TrainConfig, venv: Any, checkpoint: Checkpoint | None, seed: 
 def _evaluation_env(config: TrainConfig, seed: int) -> Any:
     """The held-out evaluation envs (VecNormalize with frozen statistics, raw rewards, synced
     from the training env before every evaluation by SB3's EvalCallback)."""
-    from stable_baselines3.common.vec_env import VecNormalize
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from pih_gym.training.envs import evaluation_factories, make_vec_env
 
+    # single envs, whatever the training layout; but wrapped as deep as the training env
+    # (SB3 syncs VecNormalize by walking both wrapper chains): VecMonitor for batched layouts
+    vec_monitor = config.layout != "subproc"
     venv = make_vec_env(evaluation_factories(config.env_id, config.env_kwargs,
                                              config.eval_n_envs, config.max_episode_steps,
-                                             config.eval_offsets_m), config.start_method)
+                                             config.eval_offsets_m, monitor=not vec_monitor),
+                        config.start_method)
+    if vec_monitor:
+        venv = VecMonitor(venv, info_keywords=("is_success",))
     norm = normalize_kwargs(config.algo, config.hyperparams)
     if norm is not None:
         venv = VecNormalize(venv, training=False, **{**norm, "norm_reward": False})
