@@ -180,7 +180,8 @@ TINY_PPO = {"policy": "MlpPolicy", "n_timesteps": 128, "n_envs": 2, "normalize":
 
 
 @pytest.mark.slow  # trains (three short PPO runs, with held-out evaluations)
-def test_training_on_subproc_batched_is_reproducible_and_resumes(tmp_path):
+@pytest.mark.parametrize("layout", ["batched", "subproc-batched"])
+def test_training_on_a_batched_layout_is_reproducible_and_resumes(tmp_path, layout):
     import json
 
     import yaml
@@ -193,8 +194,8 @@ def test_training_on_subproc_batched_is_reproducible_and_resumes(tmp_path):
     config = resolve_config("ppo", ENV_ID, hyperparams_file=hyperparams,
                             env_kwargs={"max_episode_s": 0.5}, seed=4, eval_freq=64,
                             eval_offsets_m=((0.003, 0.002), (-0.003, -0.002)),
-                            checkpoint_freq=64, layout="subproc-batched")
-    assert TrainConfig.load(_saved(config, tmp_path)).layout == "subproc-batched"
+                            checkpoint_freq=64, layout=layout)
+    assert TrainConfig.load(_saved(config, tmp_path)).layout == layout
     runs = [train(config, tmp_path / f"run{k}", progress_bar=False, verbose=0)
             for k in range(2)]
     models = [load_trained(r.model_path)[0] for r in runs]
@@ -209,7 +210,7 @@ def test_training_on_subproc_batched_is_reproducible_and_resumes(tmp_path):
     assert list(evaluations[0]["timesteps"]) == [64, 128]  # VecNormalize synced to the eval env
     np.testing.assert_array_equal(evaluations[0]["results"], evaluations[1]["results"])
     throughput = json.loads((runs[0].run_dir / "throughput.json").read_text())
-    assert throughput["invocations"][0]["layout"] == "subproc-batched"
+    assert throughput["invocations"][0]["layout"] == layout
 
     resumed = resume(runs[0].run_dir, total_timesteps=192, progress_bar=False, verbose=0)
     assert (resumed.start_timesteps, resumed.num_timesteps) == (128, 192)
