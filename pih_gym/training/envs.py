@@ -5,6 +5,12 @@ interpreter, never a fork of a process holding MuJoCo/torch state), each of whic
 ``torch.set_num_threads(1)`` first (DESIGN.md: two torch threads on two cores slowed SB3's
 update 5–10×). ``n_envs == 1`` uses ``DummyVecEnv`` in the learner's process. Every env is
 wrapped in SB3's ``Monitor`` with ``info_keywords=("is_success",)``.
+
+:func:`make_layout_vec_env` builds the training envs in one of the :data:`LAYOUTS`:
+``subproc`` (the above), ``batched`` (:class:`~pih_gym.training.vec_env.BatchedPegInHoleVecEnv`:
+all envs on one batched loop in the learner's process) or ``subproc-batched``
+(:class:`~pih_gym.training.vec_env.SubprocBatchedVecEnv`: a batched loop per worker process);
+the batched layouts are wrapped in SB3's ``VecMonitor`` (same statistics and ``is_success``).
 """
 
 from __future__ import annotations
@@ -47,6 +53,8 @@ class EnvFactory:
     """Held-out hole offsets cycled through per episode (evaluation envs)."""
     torch_threads: int | None = 1
     """``torch.set_num_threads`` before building the env (None: leave as is)."""
+    monitor: bool = True
+    """Wrap the env in ``Monitor`` (False: the vector env gets a ``VecMonitor`` instead)."""
 
     def __call__(self) -> gym.Env:
         if self.torch_threads is not None:
@@ -61,6 +69,8 @@ class EnvFactory:
                        **dict(self.env_kwargs))
         if self.offsets_m:
             env = HeldOutOffsets(env, self.offsets_m)
+        if not self.monitor:
+            return env
         return Monitor(env, filename=self.monitor_file, info_keywords=("is_success",))
 
 
@@ -88,14 +98,54 @@ def training_factories(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int,
 
 
 def evaluation_factories(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int,
-                         max_episode_steps: int, offsets_m: Sequence[tuple[float, float]]
-                         ) -> list[EnvFactory]:
+                         max_episode_steps: int, offsets_m: Sequence[tuple[float, float]],
+                         monitor: bool = True) -> list[EnvFactory]:
     """Evaluation env ``i`` of ``n`` cycles through ``offsets_m[i::n]``, so an evaluation of
-    ``len(offsets_m)`` episodes (SB3 splits them evenly among the envs) runs each offset once."""
+    ``len(offsets_m)`` episodes (SB3 splits them evenly among the envs) runs each offset once.
+    ``monitor=False``: no ``Monitor`` (for a ``VecMonitor`` over the vector env)."""
     if len(offsets_m) % n_envs:
         raise ValueError(f"{len(offsets_m)} evaluation offsets cannot be split evenly among "
                          f"{n_envs} evaluation envs")
     offsets = tuple((float(dx), float(dy)) for dx, dy in offsets_m)
     threads = 1 if n_envs > 1 else None
     return [EnvFactory(env_id, dict(env_kwargs), max_episode_steps, None, offsets[i::n_envs],
-                       torch_threads=threads) for i in range(n_envs)]
+                       torch_threads=threads, monitor=monitor) for i in range(n_envs)]
+
+
+LAYOUTS = ("subproc", "batched", "subproc-batched")
+"""Env layouts of :func:`make_layout_vec_env`."""
+
+
+def make_layout_vec_env(layout: str, env_id: str, env_kwargs: Mapping[str, Any], n_envs: int,
+                        max_episode_steps: int, monitor_dir: str | Path | None,
+                        start_method: str = "forkserver", workers: int = 2):
+    """The ``n_envs`` training envs of ``env_id`` in ``layout`` (one of :data:`LAYOUTS`), env
+    ``i`` seeded ``s + i`` by ``venv.seed(s)`` in every layout. ``workers``: processes of
+    ``subproc-batched`` (at most ``n_envs``). The batched layouts write one ``VecMonitor`` CSV
+    ``monitor_dir/train_batched.monitor.csv`` for all envs (the ``train_*.monitor.csv`` that
+    :mod:`~pih_gym.training.curves` reads); their envs truncate at ``max_episode_steps`` (the
+    config's horizon, which the single envs' ``TimeLimit`` also uses)."""
+    if layout not in LAYOUTS:
+        raise ValueError(f"layout must be one of {LAYOUTS}, got {layout!r}")
+    if layout == "subproc":
+        return make_vec_env(training_factories(env_id, env_kwargs, n_envs, max_episode_steps,
+                                               monitor_dir), start_method)
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from pih_gym.envs.registry import env_config
+
+    config = env_config(env_id, env_kwargs)
+    if config.max_episode_steps != max_episode_steps:
+        raise ValueError(f"layout {layout!r} truncates at the config's horizon "
+                         f"({config.max_episode_steps} steps), got max_episode_steps="
+                         f"{max_episode_steps}")
+    if layout == "batched":
+        from pih_gym.training.vec_env import BatchedPegInHoleVecEnv
+
+        venv = BatchedPegInHoleVecEnv(n_envs, config)
+    else:
+        from pih_gym.training.vec_env import SubprocBatchedVecEnv
+
+        venv = SubprocBatchedVecEnv(n_envs, config, workers=workers, start_method=start_method)
+    filename = None if monitor_dir is None else str(Path(monitor_dir) / "train_batched")
+    return VecMonitor(venv, filename=filename, info_keywords=("is_success",))
