@@ -109,7 +109,7 @@ def _train(args: argparse.Namespace) -> int:
     verbose = 0 if args.quiet else 1
     progress = False if args.quiet else None
     options: dict[str, Any] = {name: getattr(args, name) for name in
-                               ("checkpoint_freq", "keep_checkpoints", "eval_freq")
+                               ("checkpoint_freq", "keep_checkpoints", "eval_freq", "layout")
                                if getattr(args, name) is not None}
     if args.resume is not None:
         run_dir = Path(args.resume)
@@ -291,6 +291,13 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
                          help="env config overrides, values as JSON when they parse")
     trainer.add_argument("--n-envs", type=int, default=None,
                          help="parallel envs (default: the YAML's n_envs)")
+    from pih_gym.training.config import LAYOUTS
+
+    trainer.add_argument("--layout", choices=LAYOUTS, default=None,
+                         help="how the envs run: subproc (one process per env, the default), "
+                              "batched (all in this process, one batched loop), "
+                              "subproc-batched (one batched loop per CPU in worker processes); "
+                              "see training/README.md and pih-gym bench --training")
     trainer.add_argument("--total-timesteps", type=int, default=None,
                          help="budget in agent steps counted from 0 (default: the YAML's "
                               "n_timesteps); with --resume, a new budget for the run")
