@@ -122,7 +122,7 @@ def plot_success_vs_horizon(results: Sequence[EpisodeResult], evaluated_horizon_
     ax.set_xlim(0.0, evaluated_horizon_s)
     ax.set_ylim(0.0, 1.02)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=8, loc="upper left")
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return Path(path)
