@@ -68,6 +68,13 @@ class SceneConfig:
     timestep_s: float = 5e-4
     """Physics timestep [s]; must divide the control period (DESIGN.md: 5e-4 is the cheapest
     step that keeps tight-clearance wedging right)."""
+    contact_time_constant_s: float | None = None
+    """Time constant of the peg–plate normal contact (MuJoCo's ``solref[0]``, critically
+    damped) [s]: how stiff the face and the plate are at µm scale. None: two physics steps
+    (1 ms at the default step), the stiffest MuJoCo resolves (DESIGN.md). Measured normal
+    deflection of the pressed face at 10 N (``docs/fidelity/``): 0.6–1.7 µm at 1 ms, 1.6 µm at
+    2 ms, 2.9 µm at 3 ms, 6.1 µm at 5 ms; a machined metal face deflects ~0.1–1.6 µm (surface
+    roughness; bulk elasticity alone 13–50 nm). Must be at least ``2 · timestep_s``."""
     pad_count: int = 36
     """Number of sphere pads that carry the peg's bottom face (DESIGN.md contact study)."""
     pad_radius_m: float = 1e-3
@@ -90,6 +97,13 @@ class SceneConfig:
         finite_vector("hole_tilt_rad", self.hole_tilt_rad, 2)
         non_negative("friction", self.friction)
         positive("timestep_s", self.timestep_s)
+        if self.contact_time_constant_s is not None:
+            positive("contact_time_constant_s", self.contact_time_constant_s)
+            if self.contact_time_constant_s < 2.0 * self.timestep_s * (1.0 - 1e-12):
+                raise ValueError(
+                    "contact_time_constant_s must be at least 2 · timestep_s = "
+                    f"{2.0 * self.timestep_s:g} s (MuJoCo cannot resolve a stiffer contact), "
+                    f"got {self.contact_time_constant_s!r}")
         positive("pad_radius_m", self.pad_radius_m)
         positive("plate_half_size_m", self.plate_half_size_m)
         positive("ccd_tolerance", self.ccd_tolerance)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
 from pih_gym.config import (
@@ -184,6 +185,7 @@ CHANGED_VALUE = {
     ("randomization", "friction_range"): (0.1, 0.2),
     ("randomization", "clearance_range_m"): (30e-6, 50e-6),
     ("randomization", "force_noise_std_n"): 0.3,
+    ("scene", "contact_time_constant_s"): 0.002,
 }
 #: Other fields an override changes too: the peg takes the paper's clearance of that peg.
 ALSO_CHANGES = {("scene", "peg_diameter_m"): {("scene", "clearance_m")}}
@@ -224,7 +226,7 @@ def _override_each_leaf():
 
 def test_the_tree_has_the_fields_this_test_knows():
     leaves = _leaves(_default())
-    assert len(leaves) == 64
+    assert len(leaves) == 65
     assert ("controller", "joint", "filter_cutoff_hz") in leaves  # two levels down
     assert set(CHANGED_VALUE) <= set(leaves)
 
@@ -377,3 +379,17 @@ def test_env_overrides_apply_on_top_of_the_given_config_not_the_defaults():
         0.03, 420e-6, 0.2)
     assert PegInHoleEnv.resolve_config(base) is base
     assert PegInHoleEnv.resolve_config(None, friction=0.3).scene.friction == 0.3
+
+
+def test_contact_time_constant_reaches_the_compiled_model_and_is_validated():
+    from pih_gym.config import SceneConfig
+    from pih_gym.sim.plant import Plant
+
+    default, soft = Plant(SceneConfig()), Plant(SceneConfig(contact_time_constant_s=0.003))
+    assert default.model.npair > 0
+    assert np.all(default.model.pair_solref[:, 0] == 2 * SceneConfig().timestep_s)
+    assert np.all(soft.model.pair_solref[:, 0] == 0.003)
+    assert np.all(soft.model.pair_solref[:, 1] == 1.0)
+    with pytest.raises(ValueError, match=r"contact_time_constant_s must be at least 2 · "
+                                         r"timestep_s = 0.001 s"):
+        SceneConfig(contact_time_constant_s=5e-4)

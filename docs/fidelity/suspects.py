@@ -72,7 +72,7 @@ def _critical_rot_damping(cfg):
 def _contact_softness(time_constant_s=None, solimp_width_m=None, dmin=None):
     def apply():
         if time_constant_s is not None:
-            scene_mod.contact_solref = lambda timestep_s: [time_constant_s, 1.0]
+            scene_mod.contact_solref = lambda scene: [time_constant_s, 1.0]
         solimp = list(scene_mod.CONTACT_SOLIMP)
         if solimp_width_m is not None:
             solimp[2] = solimp_width_m

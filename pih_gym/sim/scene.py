@@ -13,7 +13,8 @@ The arm comes from ``assets/arm.xml``; this module adds what depends on the task
   bottom slab (a blind hole of depth ``hole_depth_m``). An optional 45° chamfer adds a ring of
   sloped boxes. With ``with_hole=False`` the plate is a single flat box.
 
-Contact settings follow DESIGN.md — ``ccd_tolerance`` ≤ 1e-8, ``solref = (2·dt, 1)``,
+Contact settings follow DESIGN.md — ``ccd_tolerance`` ≤ 1e-8, ``solref = (2·dt, 1)`` (or the
+scene's ``contact_time_constant_s``),
 ``margin = gap = 0``, elliptic friction cones — with two changes measured here for *sliding*
 with friction (see :data:`FRICTION_SOLREF`): the friction rows get their own slower
 ``solreffriction = (0.03, 1)`` and ``impratio = 100``, and ``solimp``'s dmin is 0.5. Without
@@ -49,9 +50,11 @@ PLATE_BODY = "plate"
 CAMERA = "closeup"
 
 
-def contact_solref(timestep_s: float) -> list[float]:
-    """Stiff, critically damped contact: time constant two physics steps (DESIGN.md)."""
-    return [2.0 * timestep_s, 1.0]
+def contact_solref(scene: SceneConfig) -> list[float]:
+    """Critically damped contact with the scene's ``contact_time_constant_s``; by default two
+    physics steps, the stiffest contact MuJoCo resolves (DESIGN.md)."""
+    time_constant = scene.contact_time_constant_s
+    return [2.0 * scene.timestep_s if time_constant is None else time_constant, 1.0]
 
 
 #: Contact impedance. dmin 0.5 (DESIGN.md's probe used 0.95) softens the first µm of contact so
@@ -93,7 +96,7 @@ def _add_contact_pairs(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
             pair = spec.add_pair(geomname1=g.name, geomname2=h.name)
             pair.condim = 3
             pair.friction = [scene.friction, scene.friction, 0.005, 0.0001, 0.0001]
-            pair.solref = contact_solref(scene.timestep_s)
+            pair.solref = contact_solref(scene)
             pair.solimp = CONTACT_SOLIMP
             pair.solreffriction = FRICTION_SOLREF
             pair.margin = 0.0
