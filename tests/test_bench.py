@@ -19,13 +19,15 @@ def test_quick_benchmark_reports_every_figure(tmp_path):
     for case in ("plate", "hole"):
         ratio = result["tick_us"][case] / result["bare_physics_us_per_tick"][case]
         assert abs(result["ratio"][case] - ratio) < 1e-9
-        assert result["ratio"][case] > 1.0  # a tick includes the physics
+        # No "ratio > 1": the tick and the bare physics are timed in separate windows, and on a
+        # loaded machine the tick's window can come out faster (0.89 seen in CI). Speed is the
+        # bench's own printout, not an assertion.
     assert set(result["controller_breakdown_us"]) == {
         "kinematics", "wrench_transform", "admittance", "inverse_kinematics", "joint_control"}
     assert result["agent_steps_per_s"] > 0 and result["real_time_factor"] > 0
     for figures in (result["batched"]["1"], result["batched"]["4"],
                     *result["batched_changing_stiffness"].values()):
-        assert figures["per_env_tick_us"] > figures["physics_us_per_env_tick"] > 0
+        assert figures["per_env_tick_us"] > 0 and figures["physics_us_per_env_tick"] > 0
         assert figures["replay_matches"]  # the replayed physics is the env's own trajectory
     for name in ("async", "subproc", "independent"):
         assert result["batched"][f"{name}_speedup_2_vs_1"] > 0
