@@ -63,6 +63,15 @@ def env_id_for_peg(peg_mm: int) -> str:
     return PEG_ENV_IDS[peg_mm]
 
 
+def peg_for_env_id(env_id: str) -> int:
+    """The peg diameter [mm] of an env id (the inverse of :func:`env_id_for_peg`);
+    ``ValueError`` listing the ids that have a peg."""
+    for peg, known in PEG_ENV_IDS.items():
+        if known == env_id:
+            return peg
+    raise ValueError(f"env must be one of {tuple(PEG_ENV_IDS.values())}, got {env_id!r}")
+
+
 class TimeLimitedPegInHole:
     """The registered entry point: ``PegInHoleEnv(**kwargs)`` wrapped in a ``TimeLimit`` of its
     own config's ``max_episode_steps``, so that ``env.spec.max_episode_steps`` is the horizon

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from pih_gym.envs.registry import PEG_ENV_IDS, env_config, env_id_for_peg
+from pih_gym.envs.registry import PEG_ENV_IDS, env_config, env_id_for_peg, peg_for_env_id
 
 __all__ = ["StepHook", "check_policies", "make_env", "run_episode", "trained_peg_mm"]
 
@@ -48,8 +48,10 @@ def trained_peg_mm(policy: str | Path) -> int | None:
     if is_baseline(policy):
         return None
     meta = read_model_meta(model_file(policy)) or {}
-    pegs = [peg for peg, env_id in PEG_ENV_IDS.items() if env_id == meta.get("env_id")]
-    return pegs[0] if pegs else None
+    try:
+        return peg_for_env_id(meta.get("env_id"))
+    except ValueError:
+        return None
 
 
 def check_policies(policies: Sequence[str | Path], pegs: Sequence[int],

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from pih_gym.evaluation.grid import EpisodeResult
+from pih_gym.evaluation.report import read_results_csv, results_by_policy_and_peg
 
 __all__ = ["HorizonRow", "evaluation_horizon_s", "horizon_markdown", "successes_by_horizon"]
 
@@ -53,11 +54,8 @@ def successes_by_horizon(results: Sequence[EpisodeResult], horizons_s: Sequence[
             raise ValueError(f"horizon {horizon!r} s cannot be read from an evaluation of "
                              f"{evaluated_horizon_s:g} s (give horizons in (0, "
                              f"{evaluated_horizon_s:g}])")
-    groups: dict[tuple[str, int], list[EpisodeResult]] = {}
-    for result in results:
-        groups.setdefault((result.policy, result.peg_mm), []).append(result)
     rows = []
-    for (policy, peg), members in groups.items():
+    for (policy, peg), members in results_by_policy_and_peg(results).items():
         times = np.array([r.insertion_time_s if r.success else np.inf for r in members])
         for horizon in horizons_s:
             rows.append(HorizonRow(policy, peg, float(horizon),
@@ -73,11 +71,9 @@ def horizon_markdown(rows: Sequence[HorizonRow], results: Sequence[EpisodeResult
     head = ("| policy | peg | " + " | ".join(f"{h:g} s" for h in horizons)
             + f" | peak force over {evaluated_horizon_s:g} s: median / p95 / max [N] |")
     lines = [head, "|" + "---|" * (3 + len(horizons))]
-    keys = list(dict.fromkeys((row.policy, row.peg_mm) for row in rows))
-    for policy, peg in keys:
+    for (policy, peg), members in results_by_policy_and_peg(results).items():
         cells = {row.horizon_s: row for row in rows if (row.policy, row.peg_mm) == (policy, peg)}
-        forces = np.array([r.max_force_n for r in results
-                           if (r.policy, r.peg_mm) == (policy, peg)])
+        forces = np.array([r.max_force_n for r in members])
         force = (f"{np.median(forces):.0f} / {np.percentile(forces, 95):.0f} / "
                  f"{forces.max():.0f}")
         lines.append(f"| {policy} | {peg} mm | "
@@ -139,8 +135,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pih_gym.evaluation.report import read_results_csv
-
     out = Path(args.evaluation_dir)
     results = read_results_csv(out / "results.csv")
     horizon = args.horizon_s if args.horizon_s is not None else evaluation_horizon_s(out)

@@ -96,7 +96,9 @@ def read_results_csv(path: str | Path) -> list[EpisodeResult]:
     return results
 
 
-def _groups(results: Sequence[EpisodeResult]) -> dict[tuple[str, int], list[EpisodeResult]]:
+def results_by_policy_and_peg(results: Sequence[EpisodeResult]
+                              ) -> dict[tuple[str, int], list[EpisodeResult]]:
+    """The results grouped by ``(policy, peg_mm)``, in the order they first appear."""
     groups: dict[tuple[str, int], list[EpisodeResult]] = {}
     for result in results:
         groups.setdefault((result.policy, result.peg_mm), []).append(result)
@@ -135,7 +137,7 @@ def _magnitude_bins(results: Sequence[EpisodeResult]) -> list[tuple[str, list[Ep
 
 def summary_tables(results: Sequence[EpisodeResult]) -> str:
     """The overview table: per policy and peg, successes and insertion time per magnitude."""
-    groups = _groups(results)
+    groups = results_by_policy_and_peg(results)
     if not groups:
         return "(no results)\n"
     labels = [label for label, _ in _magnitude_bins(results)]
@@ -162,7 +164,7 @@ def summary_markdown(results: Sequence[EpisodeResult], title: str = "Evaluation"
              "Hole position error (dx, dy) = true − nominal hole position. Insertion time from "
              "the start of the approach, successes only, mean ± sample std.\n",
              summary_tables(results)]
-    for (policy, peg), rows in _groups(results).items():
+    for (policy, peg), rows in results_by_policy_and_peg(results).items():
         xs, ys = _axis_values(rows)
         wins = sum(r.success for r in rows)
         parts.append(f"## {policy}, {peg} mm peg: {wins}/{len(rows)} inserted\n")
@@ -224,7 +226,7 @@ def write_outputs(results: Sequence[EpisodeResult], out_dir: str | Path,
     paths["summary"] = summary
     panels = []
     policies = list(dict.fromkeys(r.policy for r in results))
-    for (policy, peg), rows in _groups(results).items():
+    for (policy, peg), rows in results_by_policy_and_peg(results).items():
         locations = sorted({(r.dx_mm, r.dy_mm) for r in rows})
         wins = [sum(r.success for r in rows if (r.dx_mm, r.dy_mm) == p) for p in locations]
         totals = [sum(1 for r in rows if (r.dx_mm, r.dy_mm) == p) for p in locations]

@@ -60,6 +60,7 @@ from typing import Any
 import yaml
 
 from pih_gym.config import lists_to_tuples
+from pih_gym.envs.registry import peg_for_env_id
 from pih_gym.sweep.space import find_dimensions, substitute
 
 TOP_KEYS = ("name", "algorithms", "envs", "seeds", "total_timesteps", "n_envs", "hyperparams",
@@ -309,21 +310,11 @@ class SweepSpec:
                 if trial.kind == "train":
                     trial.train_config()
                 else:
-                    check_policies([trial.algorithm], [peg_of(trial.env_id)],
+                    check_policies([trial.algorithm], [peg_for_env_id(trial.env_id)],
                                    evaluation_env_kwargs(trial))
             except (ValueError, FileNotFoundError) as exc:
                 raise ValueError(f"{self.source}: trial {trial.name!r}: {exc}") from None
         return trials
-
-
-def peg_of(env_id: str) -> int:
-    """The peg diameter [mm] of an env id (:data:`pih_gym.envs.registry.PEG_ENV_IDS`)."""
-    from pih_gym.envs.registry import PEG_ENV_IDS
-
-    for peg, known in PEG_ENV_IDS.items():
-        if known == env_id:
-            return peg
-    raise ValueError(f"env must be one of {tuple(PEG_ENV_IDS.values())}, got {env_id!r}")
 
 
 def interface_keys(env_id: str) -> frozenset[str]:

@@ -32,7 +32,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from pih_gym.sweep.spec import TrialSpec, evaluation_env_kwargs, peg_of
+from pih_gym.envs.registry import peg_for_env_id
+from pih_gym.sweep.spec import TrialSpec, evaluation_env_kwargs
 
 RESULT_FILE = "sweep_result.json"
 ERROR_FILE = "sweep_error.txt"
@@ -122,7 +123,7 @@ def run_trial(spec: TrialSpec, sweep_dir: str | Path, *, argv: Sequence[str] = (
             run_dir.mkdir(parents=True, exist_ok=True)
             policy = spec.algorithm
         offsets = [tuple(o) for o in spec.evaluation["offsets_mm"]]
-        episodes = evaluate([policy], pegs=(peg_of(spec.env_id),), locations=offsets,
+        episodes = evaluate([policy], pegs=(peg_for_env_id(spec.env_id),), locations=offsets,
                             trials=int(spec.evaluation.get("trials", 1)),
                             seed=spec.evaluation_seed, env_kwargs=evaluation_env_kwargs(spec),
                             workers=max(1, min(int(spec.cpus), len(offsets))), progress=False,
