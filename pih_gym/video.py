@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-#: Agent steps of each trace panel's data kept per frame (all of them: the panels grow).
+#: The trace panels right of the camera, top to bottom (each grows with the episode).
 _PANELS = ("force", "moment", "tilt", "error")
 
 
@@ -166,32 +166,29 @@ def record_episode(policy: str | Path, peg_mm: int, offset_mm: tuple[float, floa
             rows["tilt"].append((tilt[0], tilt[1]))
             rows["error"].append((1e3 * info["lateral_error_m"],
                                   1e3 * info["insertion_depth_m"]))
-            state["info"] = info
+            if steps % frame_every and not (terminated or truncated):
+                return
+            camera = env.render()
             if steps == 0:
                 title = (f"{policy} — {peg_mm} mm peg, hole error ({offset[0]:g}, "
                          f"{offset[1]:g}) mm, μ = {info['friction']:g}, seed {seed}")
-                state["figure"] = _Figure(env.render(), config.max_episode_s, title)
-            elif steps % frame_every and not (terminated or truncated):
-                return
+                state["figure"] = _Figure(camera, config.max_episode_s, title)
             outcome = ("approaching" if steps == 0 else "inserted" if info["is_success"]
                        else "failed" if info.get("failure") else
                        "time limit" if truncated else "")
             status = (f"t = {info['sim_time_s']:5.2f} s   {_off_diagonal_text(info['stiffness'])}"
                       f"   peak |f| {info['max_force_n']:.0f} N   {outcome}")
             series = {panel: np.array(values) for panel, values in rows.items()}
-            writer.append_data(state["figure"].draw(env.render(), np.array(times), series,
-                                                    status))
+            writer.append_data(state["figure"].draw(camera, np.array(times), series, status))
             state["frames"] += 1
 
         with _writer(path, fps) as writer:
-            run_episode(env, agent, offset, seed, on_step=on_step)
+            result, _ = run_episode(env, agent, offset, seed, on_step=on_step)
     finally:
         env.close()
-    info, frames = state["info"], state["frames"]
-    time_s = info["insertion_time_s"]
-    return VideoResult(path, frames, bool(info["is_success"]),
-                       None if time_s is None else float(time_s), float(info["max_force_n"]),
-                       1e3 * float(info["lateral_error_m"]))
+    return VideoResult(path, state["frames"], result["success"],
+                       result["insertion_time_s"] if result["success"] else None,
+                       result["max_force_n"], result["final_lateral_error_mm"])
 
 
 # ----------------------------------------------------------------------------- CLI
