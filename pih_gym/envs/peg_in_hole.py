@@ -25,9 +25,9 @@ Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (
 force, averaged over the agent step, above ``max_force_n``; physics divergence —
 ``info["diverged"]`` —; or the tip farther than ``lost_distance_m`` from the hole axis).
 Every MuJoCo warning of the episode is counted in ``info["mujoco_warnings"]`` (empty if none).
-Truncation at ``max_episode_s``, by the env itself and by the registered ``TimeLimit`` for the
-default config (pass ``max_episode_steps`` to ``gymnasium.make`` when changing the episode
-length or the agent rate).
+Truncation at ``max_episode_s``, by the env itself and by the registered entry point's
+``TimeLimit`` of the same step count (:mod:`pih_gym.envs.registry`), so
+``gymnasium.make(id, max_episode_s=60)`` runs 60 s.
 """
 
 from __future__ import annotations
@@ -64,8 +64,9 @@ class PegInHoleEnv(gym.Env):
     ticks of all its rows at once between the same two hooks.
 
     Args:
-        config: a :class:`PegInHoleConfig`; or leave it None and pass flat keyword overrides
-            (``PegInHoleConfig.from_kwargs``), e.g. ``peg_diameter_m=0.03``.
+        config: a :class:`PegInHoleConfig` (default: the paper's); keyword overrides apply on
+            top of it (:meth:`PegInHoleConfig.with_overrides`: flat, dotted or section names),
+            e.g. ``peg_diameter_m=0.03``.
         render_mode: ``"rgb_array"`` (offscreen) or ``"human"`` (MuJoCo's viewer).
         loop: run on this loop row (e.g. a row of a vector env's batch), built for the
             config's scene and controller; default: a loop of its own (a batch of one).
