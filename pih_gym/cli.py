@@ -46,8 +46,9 @@ def parse_env_kwargs(items: Sequence[str] | None) -> dict[str, Any]:
 def _evaluate(args: argparse.Namespace) -> int:
     import pih_gym
     from pih_gym.evaluation import check_output_dir, evaluate, summary_tables, write_outputs
+    from pih_gym.evaluation.running import with_horizon
 
-    env_kwargs = parse_env_kwargs(args.env_kwargs)
+    env_kwargs = with_horizon(parse_env_kwargs(args.env_kwargs), args.horizon)
     out = Path(args.out)
     if args.address is not None and not args.ray:
         raise ValueError(f"--address {args.address} needs --ray")
@@ -58,8 +59,10 @@ def _evaluate(args: argparse.Namespace) -> int:
                        seed=args.seed, env_kwargs=env_kwargs, workers=workers,
                        progress=not args.quiet, backend=backend, ray_address=args.address,
                        any_peg=args.any_peg)
+    horizon = env_kwargs["max_episode_s"]
     paths = write_outputs(results, out, title=f"Evaluation on the {args.grid} grid, "
-                                              f"{args.trials} trials per location",
+                                              f"{args.trials} trials per location, "
+                                              f"horizon {horizon:g} s",
                           overwrite=args.overwrite)  # deletes the earlier evaluation's files
     command = {
         "argv": sys.argv,
@@ -68,6 +71,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         "pegs_mm": args.peg,
         "grid": args.grid,
         "trials": args.trials,
+        "horizon_s": horizon,
         "seed": args.seed,
         "workers": workers,
         "backend": backend,
@@ -232,7 +236,7 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
     induction.set_defaults(func=_reproduce_induction)
 
     from pih_gym.envs.registry import PEG_ENV_IDS
-    from pih_gym.evaluation import GRIDS
+    from pih_gym.evaluation import EVALUATION_HORIZON_S, GRIDS
     from pih_gym.policies import BASELINES
 
     evaluation = _command(
@@ -253,6 +257,11 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
     evaluation.add_argument("--grid", default="paper", choices=sorted(GRIDS),
                             help="paper: {-5,0,5}^2 mm; dense: 11x11 over ±8 mm")
     evaluation.add_argument("--trials", type=int, default=5, help="episodes per location")
+    evaluation.add_argument("--horizon", type=float, default=None, metavar="SECONDS",
+                            help="episode horizon of every policy [s] (default: "
+                                 f"{EVALUATION_HORIZON_S:g}, the paper's protocol; the env's "
+                                 "own 15 s is the training horizon); same as --env-kwargs "
+                                 "max_episode_s=SECONDS")
     evaluation.add_argument("--seed", type=int, default=0, help="base seed of the episodes")
     evaluation.add_argument("--workers", type=int, default=None,
                             help="parallel processes (default: 1, this process); with --ray: "
@@ -398,7 +407,7 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
         sub, "horizon",
         "success against the episode horizon (15, 30, 60, 120 s) from one long evaluation",
         "An episode's first T seconds do not depend on its horizon, so one evaluation at a long\n"
-        "horizon (--env-kwargs max_episode_s=120) gives the success of every shorter one.\n"
+        "horizon (--horizon 120) gives the success of every shorter one.\n"
         "Writes DIR/horizon.md and DIR/horizon.png.")
     from pih_gym.evaluation.horizon import add_arguments as add_horizon_arguments
 

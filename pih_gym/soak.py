@@ -1,15 +1,20 @@
 """Soak test: many episodes of random actions across both pegs and every action mode.
 
 ``python -m pih_gym.soak --episodes 10000 --out soak.json`` (or ``pih-gym soak``) cycles through
-one long-lived env per (env id, action mode) — 2 pegs × 4 modes — resetting each again and again,
-and drives it with random actions: uniform in [-1.5, 1.5] (out of range on purpose: clipped),
-with one episode in four held at a corner of the action box (every entry ±1) — the extremes of
-every mode. It reports
+one long-lived env per (env id, action mode) — 2 pegs × 4 modes — resetting each again and again.
+Episodes cycle through :data:`EPISODE_KINDS`: two of random actions, uniform in [-1.5, 1.5] (out
+of range on purpose: clipped); one held at the mode's designed baseline K (the analytic design;
+the symmetric design in the ``symmetric`` mode), which inserts, hunts and stalls as in the
+evaluation; one held at a corner of the action box (every entry ±1) — the extremes of every
+mode. It reports
 
 * ``crashes``: exceptions out of ``reset``/``step`` (must be 0; the traceback of the first few is
   kept, and the env is rebuilt so the soak goes on),
 * ``nan_observations``: observations with a NaN or inf, or outside the observation space (0),
 * ``divergences``: episodes that ended with ``info["diverged"]`` (allowed; they are counted),
+* ``unflagged_blowups``: episodes without that flag whose peak tip force exceeds
+  :data:`BLOWUP_FORCE_N` or whose info holds a non-finite number (must be 0: a blow-up the
+  plant did not flag),
 * MuJoCo warnings summed over all episodes, terminations by kind,
 * resident memory at the start (after the envs are built and one episode ran in each) and at
   the end, and its growth (target < 50 MB).
@@ -18,7 +23,9 @@ Episodes are short so that 10,000 of them fit in well under an hour: they start 
 nominal surface (``start_height_m``; the env's default is 2 mm), so the peg lands after ~0.1 s,
 and last ``max_episode_s`` = 0.5 s (10 agent steps, ~0.4 s of them in contact). At the env's
 5 mm/s the command is then only ~2 mm past the surface (light contact); ``approach_speed_m_s``
-0.04 drives it to ΔL = 20 mm within the episode: hard impacts and large forces.
+0.04 drives it to ΔL = 20 mm within the episode: hard impacts and large forces. Full-length
+episodes (the env's own start height and horizon: ``--max-episode-s 15 --start-height-m 0.002``)
+go through the approach, the search on the plate, insertion and hunting.
 """
 
 from __future__ import annotations
@@ -37,6 +44,13 @@ import numpy as np
 
 from pih_gym.envs.registry import ENV_IDS, env_config
 
+EPISODE_KINDS = ("random", "random", "designed", "corner")
+"""The cycle of episode kinds (episode ``i`` is ``EPISODE_KINDS[i % 4]``)."""
+
+BLOWUP_FORCE_N = 1e4
+"""Peak tip force [N] no unflagged episode reaches (the Table I torques give ~500 N at the
+tip; the force limit ends an episode at 100 N averaged over an agent step)."""
+
 
 @dataclass
 class SoakReport:
@@ -47,11 +61,15 @@ class SoakReport:
     crashes: int = 0
     nan_observations: int = 0
     divergences: int = 0
+    unflagged_blowups: int = 0
     successes: int = 0
     failures: int = 0
     truncations: int = 0
     mujoco_warnings: dict[str, int] = field(default_factory=dict)
     episodes_per_case: dict[str, int] = field(default_factory=dict)
+    episodes_per_kind: dict[str, int] = field(default_factory=dict)
+    peak_force_n: float = 0.0
+    """Largest ``info["max_force_n"]`` over the unflagged episodes [N]."""
     rss_start_mb: float = 0.0
     rss_end_mb: float = 0.0
     wall_s: float = 0.0
@@ -69,7 +87,11 @@ class SoakReport:
         rows = [
             ("episodes", self.episodes), ("agent steps", self.agent_steps),
             ("crashes", self.crashes), ("NaN / out-of-bounds observations", self.nan_observations),
-            ("divergences", self.divergences), ("successes", self.successes),
+            ("divergences", self.divergences),
+            ("unflagged blow-ups", self.unflagged_blowups),
+            ("peak tip force [N]", f"{self.peak_force_n:.0f}"),
+            ("episodes per kind", json.dumps(self.episodes_per_kind)),
+            ("successes", self.successes),
             ("failures", self.failures), ("truncations", self.truncations),
             ("MuJoCo warnings", json.dumps(self.mujoco_warnings) or "{}"),
             ("RSS start / end [MB]", f"{self.rss_start_mb:.1f} / {self.rss_end_mb:.1f}"),
@@ -112,6 +134,29 @@ def _random_action(rng: np.random.Generator, size: int, corner: bool) -> np.ndar
     return rng.uniform(-1.5, 1.5, size=size).astype(np.float32)
 
 
+def _designed_policy(env: Any) -> Any:
+    """The mode's designed baseline: ``symmetric`` in the symmetric mode, else ``analytic``."""
+    from pih_gym.policies import baseline_policy
+
+    config = env.unwrapped.config
+    name = "symmetric" if config.action.mode == "symmetric" else "analytic"
+    return baseline_policy(name, config)
+
+
+def blew_up(info: dict[str, Any]) -> bool:
+    """A peak force above :data:`BLOWUP_FORCE_N` or a non-finite state number in ``info``
+    (:data:`STATE_INFO_KEYS`)."""
+    if not info["max_force_n"] <= BLOWUP_FORCE_N:
+        return True
+    return not all(np.all(np.isfinite(np.asarray(info[key], dtype=float)))
+                   for key in STATE_INFO_KEYS)
+
+
+STATE_INFO_KEYS = ("max_force_n", "lateral_error_m", "insertion_depth_m", "sim_time_s",
+                   "stiffness", "stiffness_eigenvalues")
+"""The ``info`` entries that describe the simulated state and must be finite."""
+
+
 def soak(
     episodes: int,
     *,
@@ -123,7 +168,8 @@ def soak(
     modes: tuple[str, ...] | None = None,
     progress_every: int = 0,
 ) -> SoakReport:
-    """Run ``episodes`` random-action episodes round-robin over (env id, action mode)."""
+    """Run ``episodes`` episodes round-robin over (env id, action mode), their kinds cycling
+    through :data:`EPISODE_KINDS`."""
     from pih_gym.envs.actions import ACTION_MODES
 
     if not isinstance(episodes, int) or episodes < 1:
@@ -140,19 +186,24 @@ def soak(
                                   "approach_speed_m_s": approach_speed_m_s, "cases": cases})
     warnings: Counter[str] = Counter()
     per_case: Counter[str] = Counter()
+    per_kind: Counter[str] = Counter()
     settings = (max_episode_s, start_height_m, approach_speed_m_s)
     envs = {case: _make_env(*case, *settings) for case in cases}
+    designed = {case: _designed_policy(env) for case, env in envs.items()}
     start = time.perf_counter()
     for index in range(episodes):
         case = cases[index % len(cases)]
         env = envs[case]
-        corner = index % 4 == 3
+        kind = EPISODE_KINDS[index % len(EPISODE_KINDS)]
         try:
             obs, info = env.reset(seed=int(rng.integers(2**31)))
             report.nan_observations += _bad_observation(env, obs)
             done = False
             while not done:
-                action = _random_action(rng, env.action_space.shape[0], corner)
+                if kind == "designed":
+                    action, _ = designed[case].predict(obs)
+                else:
+                    action = _random_action(rng, env.action_space.shape[0], kind == "corner")
                 obs, _, terminated, truncated, info = env.step(action)
                 report.agent_steps += 1
                 report.nan_observations += _bad_observation(env, obs)
@@ -161,6 +212,9 @@ def soak(
             report.failures += bool(info.get("failure", False))
             report.truncations += bool(truncated and not terminated)
             report.divergences += bool(info["diverged"])
+            if not info["diverged"]:
+                report.unflagged_blowups += blew_up(info)
+                report.peak_force_n = max(report.peak_force_n, float(info["max_force_n"]))
             warnings.update(info["mujoco_warnings"])
         except Exception:  # a soak counts every crash and goes on
             report.crashes += 1
@@ -170,6 +224,7 @@ def soak(
             envs[case] = _make_env(*case, *settings)
         report.episodes += 1
         per_case[f"{case[0]} {case[1]}"] += 1
+        per_kind[kind] += 1
         if index + 1 == len(cases):  # every env built and run once: the memory baseline
             report.rss_start_mb = resident_memory_mb()
         if progress_every and (index + 1) % progress_every == 0:
@@ -183,6 +238,7 @@ def soak(
     report.wall_s = time.perf_counter() - start
     report.mujoco_warnings = dict(warnings)
     report.episodes_per_case = dict(per_case)
+    report.episodes_per_kind = dict(per_kind)
     for env in envs.values():
         env.close()
     return report
@@ -223,7 +279,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Soak from parsed arguments; exit status 1 if anything crashed or a NaN was seen."""
+    """Soak from parsed arguments; exit status 1 if anything crashed, a NaN was seen or an
+    unflagged blow-up happened."""
     report = soak(args.episodes, seed=args.seed, max_episode_s=args.max_episode_s,
                   start_height_m=args.start_height_m,
                   approach_speed_m_s=args.approach_speed_m_s, progress_every=args.progress_every)
@@ -233,7 +290,8 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(report.to_dict(), indent=1) + "\n")
-    return int(report.crashes > 0 or report.nan_observations > 0)
+    return int(report.crashes > 0 or report.nan_observations > 0
+               or report.unflagged_blowups > 0)
 
 
 if __name__ == "__main__":

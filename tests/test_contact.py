@@ -156,3 +156,26 @@ def test_chamfer_guides_a_small_offset_into_the_hole():
     print(f"\ndepth without chamfer {depths[0.0] * 1e3:.2f} mm, with {depths[0.001] * 1e3:.2f} mm")
     assert depths[0.0] < 0.5e-3
     assert depths[0.001] > 0.018
+
+
+# ----------------------------------------------------------------------------- fidelity (M1)
+def test_a_face_pressed_on_the_plate_does_not_follow_a_commanded_tilt():
+    """docs/fidelity/ mechanism M1: a metal face pressed at 10 N resists tilting far more
+    stiffly (~700 N·m/rad) than the robot's 50 N·m/rad, so a 0.5 mrad step of the commanded
+    orientation is realised in free space (within 2 % after 1.5 s) but not on the plate (< 5 %):
+    the admittance's Δr_y yields instead and cancels the step. This is why the flat-face theory's
+    tilt f_z l / k_rot never happens (a much softer contact would fail this test)."""
+    from pih_gym.experiments.contact_step import STEP_RAD, rotation_step_response
+
+    def after_step(rows: np.ndarray) -> tuple[float, float, float]:
+        t, target, tilt, fz = rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3]
+        before, late = t < 0, t > 1.0
+        return (float(target[late].mean() - target[before].mean()),
+                float(tilt[late].mean() - tilt[before].mean()), float(fz[before].mean()))
+
+    target, tilt, fz = after_step(rotation_step_response(0.030, 1.0, duration_s=1.5))
+    assert abs(fz) < 0.5  # free space
+    assert tilt == pytest.approx(STEP_RAD, rel=0.02) and target == pytest.approx(STEP_RAD, rel=0.02)
+    target, tilt, fz = after_step(rotation_step_response(0.002, 8.0, duration_s=1.5))
+    assert fz == pytest.approx(10.0, abs=0.2)  # pressed: f_z = k_zz ΔL
+    assert abs(tilt) < 0.05 * STEP_RAD and abs(target) < 0.05 * STEP_RAD

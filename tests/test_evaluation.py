@@ -480,3 +480,39 @@ def test_evaluate_refuses_a_model_on_a_peg_it_was_not_trained_on():
                        env_kwargs={"max_episode_s": 0.1}, progress=False,
                        record_location=None, any_peg=True)  # on purpose
     assert [r.peg_mm for r in results] == [30]
+
+
+# ----------------------------------------------------------------------------- horizon
+def test_the_evaluation_horizon_is_the_papers_protocol_unless_given():
+    from pih_gym.evaluation import EVALUATION_HORIZON_S, with_horizon
+
+    assert EVALUATION_HORIZON_S == 60.0
+    assert with_horizon(None, None) == {"max_episode_s": 60.0}
+    assert with_horizon({"friction": 0.0}, 30.0) == {"friction": 0.0, "max_episode_s": 30.0}
+    assert with_horizon({"max_episode_s": 5.0}, None) == {"max_episode_s": 5.0}
+    assert with_horizon({"max_episode_s": 5.0}, 5) == {"max_episode_s": 5}
+    with pytest.raises(ValueError, match=r"horizon_s=10.0 and env_kwargs max_episode_s=5.0"):
+        with_horizon({"max_episode_s": 5.0}, 10.0)
+
+
+def test_a_saved_model_runs_at_the_evaluation_horizon_not_its_training_one(saved_models):
+    """The model's env_kwargs.json does not set the horizon: horizon_s does (2 agent steps)."""
+    path = saved_models / "sac" / "model.zip"
+    results = evaluate([path, "analytic"], pegs=(20,), locations=[(5.0, 0.0)], trials=1,
+                       horizon_s=0.1, progress=False, record_location=None)
+    assert [r.steps for r in results] == [2, 2]
+
+
+def test_cli_evaluate_horizon_is_recorded_and_a_second_one_is_refused(tmp_path, capsys):
+    out = tmp_path / "eval"
+    assert main(["evaluate", "--policy", "rcc", "--peg", "20", "--trials", "1", "--horizon",
+                 "0.1", "--out", str(out), "--quiet"]) == 0
+    command = json.loads((out / "command.json").read_text())
+    assert command["horizon_s"] == 0.1 and command["env_kwargs"]["max_episode_s"] == 0.1
+    assert command["configs"]["rcc@20mm"]["max_episode_s"] == 0.1
+    assert "horizon 0.1 s" in (out / "summary.md").read_text()
+    with pytest.raises(SystemExit) as exit_info:
+        main(["evaluate", "--policy", "rcc", "--horizon", "1", "--env-kwargs",
+              "max_episode_s=2", "--out", str(tmp_path / "two")])
+    assert exit_info.value.code == 2
+    assert "two horizons" in capsys.readouterr().err

@@ -17,7 +17,7 @@ from hypothesis import strategies as hs
 import pih_gym  # noqa: F401  (registers the ids)
 from pih_gym.envs.actions import ACTION_MODES
 from pih_gym.envs.peg_in_hole import OBS_CLIP
-from pih_gym.soak import soak
+from pih_gym.soak import BLOWUP_FORCE_N, blew_up, soak
 
 ENV_ID = "pih_gym/PegInHole-v0"
 #: The module form imports pih_gym in a spawned worker before making the env (README).
@@ -193,16 +193,29 @@ def test_async_vector_env_with_spawn_matches_single_envs_bitwise():
 # ----------------------------------------------------------------------------- soak
 @pytest.mark.slow  # 200 episodes
 def test_short_soak_crashes_nothing_and_leaks_nothing():
-    """The soak script's short form: 200 random-action episodes over both pegs and all four
-    action modes (a quarter of them at corners of the action box). Long form: README."""
+    """The soak script's short form: 200 episodes over both pegs and all four action modes
+    (half random, a quarter at the designed K, a quarter at corners of the action box). Long
+    form: README."""
     report = soak(200, seed=1)
     assert report.episodes == 200 and report.agent_steps >= 200
     assert report.crashes == 0, report.crash_tracebacks
     assert report.nan_observations == 0
+    assert report.unflagged_blowups == 0 and 0 < report.peak_force_n < BLOWUP_FORCE_N
+    assert report.episodes_per_kind == {"random": 100, "designed": 50, "corner": 50}
     assert len(report.episodes_per_case) == 8 and min(report.episodes_per_case.values()) == 25
     assert report.rss_growth_mb < 50.0
     assert report.successes + report.failures + report.truncations >= report.episodes - \
         report.divergences
+
+
+def test_soak_counts_a_blow_up_the_plant_did_not_flag():
+    info = {"max_force_n": 12.0, "lateral_error_m": 1e-3, "insertion_depth_m": 0.0,
+            "sim_time_s": 1.0, "stiffness": np.eye(6), "stiffness_eigenvalues": np.ones(6),
+            "hunting_width_m": float("inf")}  # not a state number: an inf width is allowed
+    assert not blew_up(info)
+    assert blew_up({**info, "max_force_n": 2 * BLOWUP_FORCE_N})
+    assert blew_up({**info, "lateral_error_m": float("nan")})
+    assert blew_up({**info, "stiffness": np.full((6, 6), np.inf)})
 
 
 def test_soak_refuses_bad_arguments():

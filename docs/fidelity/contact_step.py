@@ -23,49 +23,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from pih_gym.control.robot_model import rotation_error, rotation_from_vector
-from pih_gym.control.trajectory import PoseCommand
-from pih_gym.evaluation import make_env
-from pih_gym.policies import load_policy
+from pih_gym.experiments.contact_step import STEP_RAD
+from pih_gym.experiments.contact_step import rotation_step_response as run
 
 HERE = Path(__file__).resolve().parent
-STEP_RAD = 0.5e-3
-
-
-def run(start_height_m: float, step_at_s: float, duration_s: float = 3.0,
-        hole_offset_m: tuple[float, float] | None = None):
-    """``hole_offset_m``: a plate with the hole that far off (the face rests on a crescent);
-    None: a flat plate without a hole."""
-    kwargs = {"with_hole": hole_offset_m is not None, "friction": 0.1, "max_episode_s": 30.0,
-              "force_noise_std_n": 0.0, "torque_noise_std_nm": 0.0,
-              "start_height_m": start_height_m}
-    gym_env = make_env("diagonal-zero", 20, kwargs)
-    env = gym_env.unwrapped
-    policy = load_policy("diagonal-zero", gym_env)
-    obs, _ = gym_env.reset(seed=0, options={"hole_offset": hole_offset_m or (0.0, 0.0)})
-    env.apply_action(policy.predict(obs)[0])
-    loop, plant, ctrl = env.loop, env.loop.plant, env.loop.controller
-    ts = env.config.controller.sampling_time_s
-    rows = []
-    n = round((step_at_s + duration_s) / ts)
-    for k in range(n):
-        t = loop.time_s - env.episode_start_s
-        command = env.approach(t)
-        if t >= step_at_s:
-            command = PoseCommand(command.position,
-                                  rotation_from_vector(np.array([0.0, STEP_RAD, 0.0]))
-                                  @ command.rotation, command.twist)
-        loop.tick(command)
-        if t >= step_at_s - 0.5:
-            _, rot = plant.tip_pose()
-            tilt = rotation_error(rot, env.approach.rotation)
-            step = STEP_RAD if t >= step_at_s else 0.0
-            rows.append((t - step_at_s, ctrl.admittance.displacement[4] + step, tilt[1],
-                         ctrl.wrench[2], ctrl.wrench[4], plant.contact_summary().count))
-        if k == n - 1:
-            break
-    gym_env.close()
-    return np.array(rows)
 
 
 def main() -> int:

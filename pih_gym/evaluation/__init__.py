@@ -3,7 +3,9 @@ exp_time, exp_res).
 
 Each episode fixes the hole's position error with ``env.reset(seed=…, options={"hole_offset":
 (dx, dy)})`` — ``(dx, dy)`` is the true minus the nominal hole position, the paper's error — and
-runs the policy until success, failure or the time limit. The seed of an episode depends only on
+runs the policy until success, failure or the time limit — the evaluation's horizon,
+:data:`EVALUATION_HORIZON_S` (60 s, the paper's protocol) unless given, the same for every
+policy. The seed of an episode depends only on
 ``(seed, location index, trial)``, so every policy and peg sees the same seeds, and serial and
 parallel runs give identical rows.
 
@@ -24,6 +26,7 @@ from __future__ import annotations
 from pih_gym.evaluation.episode import check_policies, make_env, run_episode, trained_peg_mm
 from pih_gym.evaluation.grid import (
     CSV_COLUMNS,
+    EVALUATION_HORIZON_S,
     GRIDS,
     PEG_ENV_IDS,
     EpisodeResult,
@@ -49,14 +52,14 @@ from pih_gym.evaluation.running import (
     DEFAULT_RECORD_LOCATION_MM,
     EpisodeRunner,
     evaluate,
+    with_horizon,
 )
 
 __all__ = [
-    "BACKENDS", "CSV_COLUMNS", "DEFAULT_RECORD_LOCATION_MM", "GRIDS", "OUTPUT_PATTERNS",
-    "PEG_ENV_IDS", "EpisodeResult", "EpisodeRunner", "EpisodeTask", "check_output_dir",
-    "check_policies",
-    "earlier_outputs", "episode_seed", "episode_tasks", "evaluate", "grid_locations",
-    "make_env", "policy_label", "prepare_output_dir", "read_results_csv", "run_episode",
-    "summary_markdown", "summary_tables", "trained_peg_mm", "write_outputs",
-    "write_results_csv",
+    "BACKENDS", "CSV_COLUMNS", "DEFAULT_RECORD_LOCATION_MM", "EVALUATION_HORIZON_S", "GRIDS",
+    "OUTPUT_PATTERNS", "PEG_ENV_IDS", "EpisodeResult", "EpisodeRunner", "EpisodeTask",
+    "check_output_dir", "check_policies", "earlier_outputs", "episode_seed", "episode_tasks",
+    "evaluate", "grid_locations", "make_env", "policy_label", "prepare_output_dir",
+    "read_results_csv", "run_episode", "summary_markdown", "summary_tables", "trained_peg_mm",
+    "with_horizon", "write_outputs", "write_results_csv",
 ]

@@ -19,14 +19,24 @@ import numpy as np
 from pih_gym.envs.registry import PEG_ENV_IDS  # re-exported: peg diameter [mm] → env id
 
 __all__ = [
-    "CSV_COLUMNS", "GRIDS", "PEG_ENV_IDS", "EpisodeResult", "EpisodeTask", "episode_seed",
-    "episode_tasks", "grid_locations", "policy_label",
+    "CSV_COLUMNS", "EVALUATION_HORIZON_S", "GRIDS", "PEG_ENV_IDS", "EpisodeResult", "EpisodeTask",
+    "episode_seed", "episode_tasks", "grid_locations", "policy_label",
 ]
 
 
 CSV_COLUMNS = ("policy", "peg_mm", "dx_mm", "dy_mm", "trial", "seed", "success",
                "insertion_time_s", "max_force_n", "final_lateral_error_mm")
 """Columns of ``results.csv``: :meth:`EpisodeResult.csv_row`."""
+
+
+EVALUATION_HORIZON_S = 60.0
+"""Default horizon of an evaluation episode [s]: the paper's protocol ("evaluated over a
+sufficiently long time for insertion"; its Fig. exp_res reaches the hole edge near 30 s). On the
+paper grid every analytic insertion of the quasi-static kind happens by 30 s (20 mm peg: 16/45 at
+15 s, 23/45 at 30 s, unchanged to 120 s; ``docs/evaluation_horizon/``); later entries (the 30 mm
+peg's 6 and 10/45 at 90 and 120 s) are the rocking's slow drift, read with ``pih-gym horizon``
+off a longer run. The env's own default (``PegInHoleConfig.max_episode_s``, 15 s) is the
+training horizon."""
 
 
 def _square_grid(half_range_mm: float, points: int) -> tuple[tuple[float, float], ...]:

@@ -20,6 +20,7 @@ from typing import Any
 from pih_gym.envs.registry import env_id_for_peg
 from pih_gym.evaluation.episode import check_policies, make_env, run_episode
 from pih_gym.evaluation.grid import (
+    EVALUATION_HORIZON_S,
     EpisodeResult,
     EpisodeTask,
     episode_tasks,
@@ -27,7 +28,7 @@ from pih_gym.evaluation.grid import (
     policy_label,
 )
 
-__all__ = ["BACKENDS", "DEFAULT_RECORD_LOCATION_MM", "EpisodeRunner", "evaluate"]
+__all__ = ["BACKENDS", "DEFAULT_RECORD_LOCATION_MM", "EpisodeRunner", "evaluate", "with_horizon"]
 
 BACKENDS = ("processes", "ray")
 """Where :func:`evaluate` runs episodes: local processes, or Ray actors."""
@@ -108,6 +109,22 @@ def _duration(seconds: float) -> str:
     return f"{minutes}m{secs:02d}s" if minutes else f"{secs}s"
 
 
+def with_horizon(env_kwargs: dict[str, Any] | None, horizon_s: float | None
+                 ) -> dict[str, Any]:
+    """``env_kwargs`` with the evaluation's ``max_episode_s``: ``horizon_s``, or the one given
+    in ``env_kwargs``, or :data:`EVALUATION_HORIZON_S`; ``ValueError`` when the two disagree."""
+    kwargs = dict(env_kwargs or {})
+    given = kwargs.get("max_episode_s")
+    if horizon_s is not None:
+        if given is not None and float(given) != float(horizon_s):
+            raise ValueError(f"two horizons: horizon_s={horizon_s!r} and env_kwargs "
+                             f"max_episode_s={given!r}; give one")
+        kwargs["max_episode_s"] = horizon_s
+    elif given is None:
+        kwargs["max_episode_s"] = EVALUATION_HORIZON_S
+    return kwargs
+
+
 def evaluate(
     policies: Sequence[str | Path],
     pegs: Sequence[int] = (20, 30),
@@ -123,6 +140,7 @@ def evaluate(
     ray_address: str | None = None,
     any_peg: bool = False,
     torch_threads: int | None = 1,
+    horizon_s: float | None = None,
 ) -> list[EpisodeResult]:
     """Run every policy on every peg at every location of the grid, ``trials`` times.
 
@@ -134,7 +152,8 @@ def evaluate(
             (sensor noise, friction range, …) the trials of a location are identical.
         seed: base of the per-episode seeds (:func:`episode_seed`).
         env_kwargs: env keyword overrides for every policy (on top of each policy's action
-            mode; an ``action_mode`` here overrides it).
+            mode; an ``action_mode`` here overrides it). A ``max_episode_s`` here is the
+            horizon (then ``horizon_s`` must be None or the same).
         workers: with ``backend="processes"``: processes (spawned; each builds its own envs), 1
             runs in this process; with ``backend="ray"``: Ray actors (each one CPU, its own
             envs), where 0 means one per CPU of the cluster.
@@ -153,6 +172,9 @@ def evaluate(
             set for the evaluation and restored afterwards (one thread: ~0.2 ms per
             ``predict`` of the small MLPs, against ~26 ms with torch's default on 2 cores).
             Worker processes and Ray actors always run one thread. None: leave torch's count.
+        horizon_s: the episode horizon [s] of every policy (a saved model's training horizon
+            does not apply); None: ``env_kwargs["max_episode_s"]`` if given, else
+            :data:`~pih_gym.evaluation.grid.EVALUATION_HORIZON_S` (60 s, the paper's protocol).
 
     Returns the results ordered by policy, peg, location index, trial.
     """
@@ -183,7 +205,7 @@ def evaluate(
     labels = [policy_label(p) for p in policies]
     if len(set(labels)) != len(labels):
         raise ValueError(f"policy names must be distinct, got {labels}")
-    env_kwargs = dict(env_kwargs or {})
+    env_kwargs = with_horizon(env_kwargs, horizon_s)
     check_policies(policies, pegs, env_kwargs, any_peg=any_peg)
 
     recorded = None

@@ -32,7 +32,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from pih_gym.envs.registry import peg_for_env_id
+from pih_gym.envs.registry import env_config, peg_for_env_id
 from pih_gym.sweep.spec import TrialSpec, evaluation_env_kwargs
 
 RESULT_FILE = "sweep_result.json"
@@ -123,9 +123,13 @@ def run_trial(spec: TrialSpec, sweep_dir: str | Path, *, argv: Sequence[str] = (
             run_dir.mkdir(parents=True, exist_ok=True)
             policy = spec.algorithm
         offsets = [tuple(o) for o in spec.evaluation["offsets_mm"]]
+        env_kwargs = evaluation_env_kwargs(spec)
+        # A sweep evaluates at its task's own horizon (the env's 15 s unless its kwargs say),
+        # not the paper-grid evaluation's: its trials are compared with each other.
+        env_kwargs.setdefault("max_episode_s", env_config(spec.env_id, env_kwargs).max_episode_s)
         episodes = evaluate([policy], pegs=(peg_for_env_id(spec.env_id),), locations=offsets,
                             trials=int(spec.evaluation.get("trials", 1)),
-                            seed=spec.evaluation_seed, env_kwargs=evaluation_env_kwargs(spec),
+                            seed=spec.evaluation_seed, env_kwargs=env_kwargs,
                             workers=max(1, min(int(spec.cpus), len(offsets))), progress=False,
                             record_location=None)
         out = run_dir / EVALUATION_DIR
