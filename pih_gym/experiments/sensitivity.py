@@ -51,7 +51,8 @@ from pih_gym.evaluation.grid import (
     grid_locations,
 )
 
-__all__ = ["CASES", "SensitivityCase", "SensitivityTask", "run_sensitivity", "theory_inserts"]
+__all__ = ["CASES", "SensitivityCase", "SensitivityTask", "distinct_cases", "run_sensitivity",
+           "theory_inserts"]
 
 
 @dataclass(frozen=True)
@@ -108,7 +109,7 @@ CASES: tuple[SensitivityCase, ...] = tuple(
 """The cases, grouped; each group's default value is the default env (run once, shared)."""
 
 
-def _distinct_cases(cases: Sequence[SensitivityCase]) -> list[SensitivityCase]:
+def distinct_cases(cases: Sequence[SensitivityCase]) -> list[SensitivityCase]:
     """The cases to run: the default env once (as the first group's default), then the rest."""
     out: list[SensitivityCase] = []
     default_seen = False
@@ -191,7 +192,7 @@ def run_sensitivity(cases: Sequence[SensitivityCase] = CASES, pegs: Sequence[int
         raise ValueError(f"trials must be an integer >= 1, got {trials!r}")
     if not (isinstance(horizon_s, (int, float)) and math.isfinite(horizon_s) and horizon_s > 0):
         raise ValueError(f"horizon_s must be a positive number of seconds, got {horizon_s!r}")
-    run_cases = _distinct_cases(cases)
+    run_cases = distinct_cases(cases)
     points = tuple(locations if locations is not None else grid_locations("paper"))
     tasks = [SensitivityTask(ci, case, int(peg), li, (float(p[0]), float(p[1])), trial,
                              episode_seed(seed, li, trial), float(horizon_s))
