@@ -31,11 +31,12 @@ CSV_COLUMNS = ("policy", "peg_mm", "dx_mm", "dy_mm", "trial", "seed", "success",
 
 EVALUATION_HORIZON_S = 60.0
 """Default horizon of an evaluation episode [s]: the paper's protocol ("evaluated over a
-sufficiently long time for insertion"; its Fig. exp_res reaches the hole edge near 30 s). On the
-paper grid every analytic insertion of the quasi-static kind happens by 30 s (20 mm peg: 16/45 at
-15 s, 23/45 at 30 s, unchanged to 120 s; ``docs/evaluation_horizon/``); later entries (the 30 mm
-peg's 6 and 10/45 at 90 and 120 s) are the rocking's slow drift, read with ``pih-gym horizon``
-off a longer run. The env's own default (``PegInHoleConfig.max_episode_s``, 15 s) is the
+sufficiently long time for insertion"; its Fig. exp_res reaches the hole edge near 30 s). Measured
+on the paper grid, 5 trials, all four baselines (``docs/paper_protocol/``): every insertion at
+μ = 0 happens by 34 s, every one at μ = 0.1 by 29 s except the 30 mm peg's late entries from the
+axes (80–105 s, 5/45 more by 120 s: the rocking's slow drift, not a quasi-static capture), so
+60 s doubles the last quasi-static insertion time. Read longer horizons off a longer run with
+``pih-gym horizon``. The env's own default (``PegInHoleConfig.max_episode_s``, 15 s) is the
 training horizon."""
 
 
