@@ -48,7 +48,7 @@ from pih_gym.quasi_static import (  # noqa: E402
 OUT = ROOT / "docs" / "theory"
 EVALUATIONS = {  # directory -> which files; each holds results.csv and command json(s)
     "docs/evaluation": ("results.csv", ("command.json",)),
-    "docs/evaluation_mu0": ("results.csv", ("command.json",)),
+    "docs/paper_protocol/mu0_60s": ("results.csv", ("command.json",)),
     "docs/learned/dense_grid": ("results.csv", ("command_dense_a.json", "command_dense_b.json")),
 }
 DESIGNS = {
@@ -161,7 +161,7 @@ def figure(cases: dict, successes: dict) -> tuple[list[str], list[str]]:
     panels = []
     notes = []
     agreement: list[str] = []
-    for mu, paper_dir in ((0.1, "docs/evaluation"), (0.0, "docs/evaluation_mu0")):
+    for mu, paper_dir in ((0.1, "docs/evaluation"), (0.0, "docs/paper_protocol/mu0_60s")):
         for peg in PEGS_MM:
             case = cases[(paper_dir, "analytic", peg)]
             assert case.friction == mu, case
@@ -173,8 +173,9 @@ def figure(cases: dict, successes: dict) -> tuple[list[str], list[str]]:
             sims = [simulation_grid(case, successes[paper_dir][("analytic", peg)])]
             dense = cases.get(("docs/learned/dense_grid", "analytic", peg))
             if dense is not None and dense.friction == mu:
-                assert (dense.horizon_s, dense.command_depth_m, dense.diagonal) == (
-                    case.horizon_s, case.command_depth_m, case.diagonal), dense
+                # Same design; the horizon may differ (each grid's label states its own).
+                assert (dense.command_depth_m, dense.diagonal) == (
+                    case.command_depth_m, case.diagonal), dense
                 sims.append(simulation_grid(dense, successes["docs/learned/dense_grid"][
                     ("analytic", peg)]))
             else:
@@ -214,7 +215,7 @@ def table(cases: dict, successes: dict) -> str:
         "the peg comes to rest, mm (every stall here lies on the start's ray toward the hole; "
         "`·` = never moves: the drive does not exceed μ f_z / k at the start). "
         "`theory` = locations that insert; `sim` = the simulation's inserted/episodes at the same "
-        "K and μ where an evaluation in `docs/` ran it (15 s horizon).",
+        "K and μ where an evaluation in `docs/` ran it (60 s horizon, 5 trials).",
         "",
         "Every design: the config's diagonal [500 500 500 50 50 50] (RCC: rotational 200), "
         "ΔL = 20 mm, δ_set = 5 mm; f_z = 10 N in all of them. 20 mm peg: 40 µm diametral "
@@ -237,7 +238,7 @@ def table(cases: dict, successes: dict) -> str:
                     grid.outcome, grid.start_offset_m, grid.final_offset_m, grid.surplus_m,
                     strict=True)]
                 sim = "—"
-                for directory in ("docs/evaluation", "docs/evaluation_mu0"):
+                for directory in ("docs/evaluation", "docs/paper_protocol/mu0_60s"):
                     sim_case = cases.get((directory, design, peg))
                     if sim_case is not None and sim_case.friction == mu:
                         counts = successes[directory][(design, peg)]
@@ -282,8 +283,9 @@ def main() -> None:
     lines = [
         "", "## Theory vs simulation, location by location (analytic design)", "",
         "`capture_maps.png` draws these. A location inserts in the simulation when at least half "
-        "its trials did. Simulation horizon 15 s throughout (the paper's protocol may need "
-        "longer; issue 12).", "",
+        "its trials did. Simulation horizon 60 s (the paper grids, 5 trials: `docs/evaluation/`, "
+        "`docs/paper_protocol/mu0_60s/`) and 15 s (the learned models' dense grid, 1 trial).",
+        "",
         "| case | simulation | theory inserts | sim inserts | agree | both | theory only | "
         "sim only |", "|---|---|---|---|---|---|---|---|", *agreement, "",
         *(f"- {n}" for n in notes)]
