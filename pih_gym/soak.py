@@ -2,11 +2,11 @@
 
 ``python -m pih_gym.soak --episodes 10000 --out soak.json`` (or ``pih-gym soak``) cycles through
 one long-lived env per (env id, action mode) — 2 pegs × 4 modes — resetting each again and again.
-Episodes cycle through :data:`EPISODE_KINDS`: two of random actions, uniform in [-1.5, 1.5] (out
-of range on purpose: clipped); one held at the mode's designed baseline K (the analytic design;
-the symmetric design in the ``symmetric`` mode), which inserts, hunts and stalls as in the
-evaluation; one held at a corner of the action box (every entry ±1) — the extremes of every
-mode. It reports
+Each round over the cases uses one of :data:`EPISODE_KINDS` in turn: two rounds of random
+actions, uniform in [-1.5, 1.5] (out of range on purpose: clipped); one held at the mode's
+designed baseline K (the analytic design; the symmetric design in the ``symmetric`` mode), which
+inserts, hunts and stalls as in the evaluation; one held at a corner of the action box (every
+entry ±1) — the extremes of every mode. It reports
 
 * ``crashes``: exceptions out of ``reset``/``step`` (must be 0; the traceback of the first few is
   kept, and the env is rebuilt so the soak goes on),
@@ -45,11 +45,19 @@ import numpy as np
 from pih_gym.envs.registry import ENV_IDS, env_config
 
 EPISODE_KINDS = ("random", "random", "designed", "corner")
-"""The cycle of episode kinds (episode ``i`` is ``EPISODE_KINDS[i % 4]``)."""
+"""The cycle of episode kinds, one per round over the (env id, action mode) cases
+(:func:`episode_kind`), so that every case sees every kind."""
 
 BLOWUP_FORCE_N = 1e4
-"""Peak tip force [N] no unflagged episode reaches (the Table I torques give ~500 N at the
-tip; the force limit ends an episode at 100 N averaged over an agent step)."""
+"""Peak tip force [N] no unflagged episode reaches. A stiff metal contact hit by an extreme K
+gives impacts of a few kN for a few ms (measured: 4.8 kN at most over 1,000 full-length
+episodes, ``docs/reliability/``); the step-averaged force limit (100 N) ends such episodes."""
+
+
+def episode_kind(index: int, cases: int) -> str:
+    """Kind of episode ``index`` when episodes go round-robin over ``cases`` cases: round
+    ``index // cases`` uses ``EPISODE_KINDS[round % 4]``."""
+    return EPISODE_KINDS[(index // cases) % len(EPISODE_KINDS)]
 
 
 @dataclass
@@ -168,8 +176,8 @@ def soak(
     modes: tuple[str, ...] | None = None,
     progress_every: int = 0,
 ) -> SoakReport:
-    """Run ``episodes`` episodes round-robin over (env id, action mode), their kinds cycling
-    through :data:`EPISODE_KINDS`."""
+    """Run ``episodes`` episodes round-robin over (env id, action mode), one kind per round
+    (:func:`episode_kind`)."""
     from pih_gym.envs.actions import ACTION_MODES
 
     if not isinstance(episodes, int) or episodes < 1:
@@ -194,7 +202,7 @@ def soak(
     for index in range(episodes):
         case = cases[index % len(cases)]
         env = envs[case]
-        kind = EPISODE_KINDS[index % len(EPISODE_KINDS)]
+        kind = episode_kind(index, len(cases))
         try:
             obs, info = env.reset(seed=int(rng.integers(2**31)))
             report.nan_observations += _bad_observation(env, obs)

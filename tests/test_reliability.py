@@ -17,7 +17,7 @@ from hypothesis import strategies as hs
 import pih_gym  # noqa: F401  (registers the ids)
 from pih_gym.envs.actions import ACTION_MODES
 from pih_gym.envs.peg_in_hole import OBS_CLIP
-from pih_gym.soak import BLOWUP_FORCE_N, blew_up, soak
+from pih_gym.soak import BLOWUP_FORCE_N, EPISODE_KINDS, blew_up, episode_kind, soak
 
 ENV_ID = "pih_gym/PegInHole-v0"
 #: The module form imports pih_gym in a spawned worker before making the env (README).
@@ -201,11 +201,19 @@ def test_short_soak_crashes_nothing_and_leaks_nothing():
     assert report.crashes == 0, report.crash_tracebacks
     assert report.nan_observations == 0
     assert report.unflagged_blowups == 0 and 0 < report.peak_force_n < BLOWUP_FORCE_N
-    assert report.episodes_per_kind == {"random": 100, "designed": 50, "corner": 50}
+    # 25 rounds over the 8 cases: rounds 0, 1, 4, 5, … random (13), 2, 6, … designed (6),
+    # 3, 7, … corner (6)
+    assert report.episodes_per_kind == {"random": 104, "designed": 48, "corner": 48}
     assert len(report.episodes_per_case) == 8 and min(report.episodes_per_case.values()) == 25
     assert report.rss_growth_mb < 50.0
     assert report.successes + report.failures + report.truncations >= report.episodes - \
         report.divergences
+
+
+def test_every_case_of_the_soak_sees_every_kind_of_episode():
+    cases = 8
+    seen = {c: {episode_kind(i, cases) for i in range(c, 32, cases)} for c in range(cases)}
+    assert all(kinds == set(EPISODE_KINDS) for kinds in seen.values()), seen
 
 
 def test_soak_counts_a_blow_up_the_plant_did_not_flag():
