@@ -50,7 +50,7 @@ EPISODE_KINDS = ("random", "random", "designed", "corner")
 
 BLOWUP_FORCE_N = 1e4
 """Peak tip force [N] no unflagged episode reaches. A stiff metal contact hit by an extreme K
-gives impacts of a few kN for a few ms (measured: 4.8 kN at most over 1,000 full-length
+gives impacts of a few kN for a few ms (measured: 7.0 kN at most over 1,000 full-length
 episodes, ``docs/reliability/``); the step-averaged force limit (100 N) ends such episodes."""
 
 
