@@ -43,9 +43,10 @@ def test_a_small_map_runs_on_the_evaluation_seeds_and_writes_its_outputs(tmp_pat
     with (tmp_path / "results.csv").open() as handle:
         table = list(csv.DictReader(handle))
     assert len(table) == 4 and table[2]["env_kwargs"] == '{"chamfer_m": 0.0002}'
-    text = sens.markdown(rows, 0.2, 1, "test")
+    summary = sens.summary_rows(rows)
+    text = sens.markdown(summary, 0.2, 1, "test")
     assert "| hole chamfer | 0.2 mm | 20 mm | 0/2 |" in text
-    sens.figure(rows, tmp_path / "sensitivity.png", 0.2, 1)
+    sens.figure(summary, tmp_path / "sensitivity.png", 0.2, 1)
     assert (tmp_path / "sensitivity.png").stat().st_size > 10_000
 
 

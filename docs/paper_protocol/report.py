@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from pih_gym.designs import BASELINES
-from pih_gym.evaluation import EVALUATION_HORIZON_S, make_env, read_results_csv
+from pih_gym.evaluation import EVALUATION_HORIZON_S, read_results_csv
 from pih_gym.evaluation.horizon import plot_success_vs_horizon
 from pih_gym.evaluation.report import results_by_policy_and_peg
 from pih_gym.quasi_static import capture_map
@@ -34,11 +34,10 @@ PAPER = {("analytic", 20): "37/40", ("analytic", 30): "40/40"}
 
 def theory(policy: str, peg: int, mu: float) -> dict[tuple[float, float], bool]:
     """Location (dx, dy) [mm] → the quasi-static theory inserts, for the policy's K."""
+    from pih_gym.envs.registry import env_config, env_id_for_peg
     from pih_gym.policies import policy_env_kwargs
 
-    env = make_env(policy, peg, {**policy_env_kwargs(policy), "friction": mu})
-    config = env.unwrapped.config
-    env.close()
+    config = env_config(env_id_for_peg(peg), {**policy_env_kwargs(policy), "friction": mu})
     K = BASELINES[policy](config)
     scene = config.scene
     offsets_mm = [(dx, dy) for dx in (-5.0, 0.0, 5.0) for dy in (-5.0, 0.0, 5.0)]

@@ -76,6 +76,11 @@ class SensitivityCase:
     def name(self) -> str:
         return f"{self.group}: {self.label}"
 
+    @property
+    def is_default_env(self) -> bool:
+        """The default env and design (a group's default value): one run serves them all."""
+        return self.default and not self.env_kwargs and self.delta_set_m == DEFAULT_DELTA_SET_M
+
 
 def _group(group: str, unit: str, values: Sequence[float], default: float,
            kwargs_of: Any, scale: float = 1.0, delta_set: bool = False) -> list[SensitivityCase]:
@@ -114,7 +119,7 @@ def distinct_cases(cases: Sequence[SensitivityCase]) -> list[SensitivityCase]:
     out: list[SensitivityCase] = []
     default_seen = False
     for case in cases:
-        if case.default and not case.env_kwargs and case.delta_set_m == DEFAULT_DELTA_SET_M:
+        if case.is_default_env:
             if default_seen:
                 continue
             default_seen = True
@@ -163,15 +168,12 @@ class _Runner:
 def theory_inserts(case: SensitivityCase, peg_mm: int) -> int:
     """Paper-grid locations (of 9) where the quasi-static theory inserts for the case's K, μ
     and peg (:func:`pih_gym.quasi_static.capture_map`)."""
-    from pih_gym.evaluation.episode import make_env
-    from pih_gym.policies import analytic_stiffness
+    from pih_gym.envs.registry import env_config, env_id_for_peg
+    from pih_gym.policies import analytic_stiffness, policy_env_kwargs
     from pih_gym.quasi_static import capture_map, paper_grid_offsets_m
 
-    env = make_env("analytic", peg_mm, dict(case.env_kwargs))
-    try:
-        config = env.unwrapped.config
-    finally:
-        env.close()
+    config = env_config(env_id_for_peg(peg_mm),
+                        {**policy_env_kwargs("analytic"), **dict(case.env_kwargs)})
     scene = config.scene
     K = analytic_stiffness(config, delta_set_m=case.delta_set_m)
     grid = capture_map(paper_grid_offsets_m(), K, scene.friction, config.command_depth_m,
@@ -240,10 +242,8 @@ def write_csv(rows: Sequence[tuple[SensitivityCase, EpisodeResult]], path: Path)
 
 def _results_of(rows, case: SensitivityCase, peg: int) -> list[EpisodeResult]:
     """A case's episodes on a peg; a group's default value reads the shared default run."""
-    shared = case.default and case.delta_set_m == DEFAULT_DELTA_SET_M
     return [r for c, r in rows if r.peg_mm == peg
-            and (c == case or (shared and c.default and not c.env_kwargs
-                               and c.delta_set_m == DEFAULT_DELTA_SET_M))]
+            and (c == case or (case.is_default_env and c.is_default_env))]
 
 
 def _where(results: Sequence[EpisodeResult]) -> str:
@@ -271,12 +271,9 @@ def summary_rows(rows, cases: Sequence[SensitivityCase] = CASES,
             peaks = np.array([r.max_force_n for r in results])
             times = [r.insertion_time_s for r in results if r.success]
             failures = [r.final_lateral_error_mm for r in results if not r.success]
-            locations = {(r.dx_mm, r.dy_mm) for r in results}
             out.append({
                 "case": case, "peg_mm": peg, "inserted": sum(r.success for r in results),
                 "episodes": len(results), "where": _where(results),
-                "locations": len(locations),
-                "locations_any": len({(r.dx_mm, r.dy_mm) for r in results if r.success}),
                 "time_s": float(np.median(times)) if times else math.nan,
                 "peak_median_n": float(np.median(peaks)), "peak_max_n": float(peaks.max()),
                 "failure_error_mm": float(np.mean(failures)) if failures else math.nan,
@@ -294,7 +291,9 @@ def _fmt(value: float, spec: str) -> str:
     return "—" if math.isnan(value) else format(value, spec)
 
 
-def markdown(rows, horizon_s: float, trials: int, command: str) -> str:
+def markdown(summary: Sequence[dict[str, Any]], horizon_s: float, trials: int,
+             command: str) -> str:
+    """The table of :func:`summary_rows`' ``summary``."""
     lines = [
         "# Sensitivity of the analytic design's paper-grid success",
         "",
@@ -312,7 +311,7 @@ def markdown(rows, horizon_s: float, trials: int, command: str) -> str:
         "| theory |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    for s in summary_rows(rows):
+    for s in summary:
         case = s["case"]
         value = f"**{case.label}**" if case.default else case.label
         theory = f"{s['theory']}/9" if s["theory_applies"] else f"({s['theory']}/9)"
@@ -324,14 +323,13 @@ def markdown(rows, horizon_s: float, trials: int, command: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def figure(rows, path: Path, horizon_s: float, trials: int) -> None:
-    """One panel per group: inserted fraction against the value, per peg; theory dashed."""
-    import matplotlib
+def figure(summary: Sequence[dict[str, Any]], path: Path, horizon_s: float,
+           trials: int) -> None:
+    """One panel per group of :func:`summary_rows`' ``summary``: inserted fraction against the
+    value, per peg; theory dashed."""
+    from pih_gym.plots import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    summary = summary_rows(rows)
+    plt = pyplot()
     groups = list(dict.fromkeys(c.group for c in CASES))
     fig, axes = plt.subplots(2, 4, figsize=(15, 7), squeeze=False)
     colours = {20: "tab:blue", 30: "tab:orange"}
@@ -390,10 +388,11 @@ def main(argv: list[str] | None = None) -> int:
     write_csv(rows, args.out / "results.csv")
     command = "python -m pih_gym.experiments.sensitivity " + " ".join(
         argv if argv is not None else sys.argv[1:])
-    (args.out / "sensitivity.md").write_text(markdown(rows, args.horizon_s, args.trials,
-                                                      command))
-    figure(rows, args.out / "sensitivity.png", args.horizon_s, args.trials)
-    print(markdown(rows, args.horizon_s, args.trials, command))
+    summary = summary_rows(rows)
+    text = markdown(summary, args.horizon_s, args.trials, command)
+    (args.out / "sensitivity.md").write_text(text)
+    figure(summary, args.out / "sensitivity.png", args.horizon_s, args.trials)
+    print(text)
     return 0
 
 
