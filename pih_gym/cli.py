@@ -45,8 +45,13 @@ def parse_env_kwargs(items: Sequence[str] | None) -> dict[str, Any]:
 
 def _evaluate(args: argparse.Namespace) -> int:
     import pih_gym
-    from pih_gym.evaluation import check_output_dir, evaluate, summary_tables, write_outputs
-    from pih_gym.evaluation.running import with_horizon
+    from pih_gym.evaluation import (
+        check_output_dir,
+        evaluate,
+        summary_tables,
+        with_horizon,
+        write_outputs,
+    )
 
     env_kwargs = with_horizon(parse_env_kwargs(args.env_kwargs), args.horizon)
     out = Path(args.out)
@@ -383,11 +388,12 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
 
     soak = _command(
         sub, "soak",
-        "many random-action episodes, both pegs, all action modes: crashes, NaN, "
-        "divergences, memory growth",
-        "Episodes are short on purpose (0.5 s, starting 0.5 mm above the surface): the soak\n"
-        "counts resets, contacts and extreme actions, not insertions. Exits 1 on a crash or a\n"
-        "NaN observation.")
+        "many episodes of random, designed and extreme K, both pegs, all action modes: "
+        "crashes, NaN, divergences, memory growth",
+        "Episodes are short by default (0.5 s, starting 0.5 mm above the surface): resets,\n"
+        "contacts and extreme actions; --max-episode-s 15 --start-height-m 0.002 gives the env's\n"
+        "full-length episodes, through insertion and hunting. Exits 1 on a crash, a NaN\n"
+        "observation or an unflagged blow-up.")
     from pih_gym.soak import add_arguments as add_soak_arguments
 
     add_soak_arguments(soak)
