@@ -118,7 +118,8 @@ def _train(args: argparse.Namespace) -> int:
     verbose = 0 if args.quiet else 1
     progress = False if args.quiet else None
     options: dict[str, Any] = {name: getattr(args, name) for name in
-                               ("checkpoint_freq", "keep_checkpoints", "eval_freq", "layout")
+                               ("checkpoint_freq", "keep_checkpoints", "eval_freq", "layout",
+                                "torch_threads")
                                if getattr(args, name) is not None}
     if args.resume is not None:
         run_dir = Path(args.resume)
@@ -308,10 +309,14 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
     from pih_gym.training.config import LAYOUTS
 
     trainer.add_argument("--layout", choices=LAYOUTS, default=None,
-                         help="how the envs run: subproc (one process per env, the default), "
-                              "batched (all in this process, one batched loop), "
-                              "subproc-batched (one batched loop per CPU in worker processes); "
+                         help="how the envs run: subproc-batched (one batched loop per CPU "
+                              "in worker processes, the default), batched (all in this "
+                              "process, one batched loop), subproc (one process per env); "
                               "see training/README.md and pih-gym bench --training")
+    trainer.add_argument("--torch-threads", type=int, default=None, metavar="N",
+                         help="torch threads of the learner (default 1; the env workers always "
+                              "use 1). 2 speeds SAC's updates ~1.1x on 2 cores, since they run "
+                              "while the workers wait; a run's results depend on it")
     trainer.add_argument("--total-timesteps", type=int, default=None,
                          help="budget in agent steps counted from 0 (default: the YAML's "
                               "n_timesteps); with --resume, a new budget for the run")

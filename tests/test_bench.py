@@ -57,12 +57,14 @@ def _positive_finite(value) -> bool:
 def test_training_benchmark_reports_every_figure_per_layout_and_algo(tmp_path):
     from pih_gym.training.throughput import format_training_table, run_training_benchmark
 
-    result = run_training_benchmark(quick=True, layouts=(("subproc", 2), ("batched", 4)))
-    assert set(result["layouts"]) == {"subproc(2)", "batched(4)"}
+    result = run_training_benchmark(quick=True, layouts=(("subproc", 2), ("batched", 4, 2)))
+    assert set(result["layouts"]) == {"subproc(2)", "batched(4), 2 threads"}
     for key, figures in result["layouts"].items():
-        runs = ("ppo", "sac") if key == "subproc(2)" else ("ppo", "sac", "sac_equal_updates")
-        assert set(runs) <= set(figures) and (key == "batched(4)" or
-                                              "sac_equal_updates" not in figures)
+        runs = ("ppo", "sac") if key == "subproc(2)" else \
+            ("ppo", "sac", "sac_one_update_per_vector_step")
+        assert set(runs) <= set(figures) and (key != "subproc(2)" or
+                                              "sac_one_update_per_vector_step" not in figures)
+        assert figures["learner_threads"] == (1 if key == "subproc(2)" else 2)
         # a window before the first training and one after each
         assert len(figures["env_only_windows_steps_per_s"]) == len(runs) + 1
         assert all(map(_positive_finite, figures["env_only_windows_steps_per_s"]))
@@ -80,16 +82,27 @@ def test_training_benchmark_reports_every_figure_per_layout_and_algo(tmp_path):
             assert abs(parts - f["learn_wall_s"]) < 1e-9
             assert f["learner_updates"] >= 1
             assert all(map(_positive_finite, f["over_subproc"].values()))
-        # SAC's shipped train_freq=1, gradient_steps=1: one update per vector step
-        assert figures["sac"]["updates_per_agent_step"] == 1 / figures["n_envs"]
+        # every layout's SAC makes the YAML's updates per agent step
+        assert figures["sac"]["updates_per_agent_step"] == 0.5
         assert figures["ppo"]["rollout_samples"] == result["budgets"]["rollout_samples"]
     base = result["layouts"]["subproc(2)"]
     assert all(v == 1.0 for algo in ("ppo", "sac") for v in base[algo]["over_subproc"].values())
-    # gradient_steps 2 per vector step of 4 envs: the shipped 2-env run's 0.5 per agent step
-    equal = result["layouts"]["batched(4)"]["sac_equal_updates"]
-    assert equal["updates_per_agent_step"] == base["sac"]["updates_per_agent_step"] == 0.5
-    assert "batched(4) | sac_equal_updates" in format_training_table(result)
+    # gradient_steps 1 per vector step of 4 envs: 0.25 per agent step
+    fewer = result["layouts"]["batched(4), 2 threads"]["sac_one_update_per_vector_step"]
+    assert fewer["updates_per_agent_step"] == 0.25 and fewer["learner_updates"] == \
+        result["layouts"]["batched(4), 2 threads"]["sac"]["learner_updates"] / 2
+    assert "batched(4), 2 threads | sac_one_update_per_vector_step" in \
+        format_training_table(result)
     json.dumps(result)
+
+
+def test_a_layout_that_fails_in_its_fresh_process_raises_with_its_traceback():
+    from pih_gym.training.throughput import measure_layout_alone
+
+    with pytest.raises(RuntimeError, match=r"(?s)measuring nowhere\(2\) failed.*"
+                                           r"layout must be one of"):
+        measure_layout_alone("nowhere", 2, window_steps=8, ppo_steps=8, sac_steps=8,
+                             rollout_samples=8, learning_starts=4, quick=True)
 
 
 def test_cli_training_flag_runs_the_training_benchmark(tmp_path, monkeypatch):

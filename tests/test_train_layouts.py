@@ -133,7 +133,19 @@ def test_invalid_worker_counts_raise():
 
     with pytest.raises(ValueError, match=r"layout must be one of .* got 'threads'"):
         resolve_config("ppo", ENV_ID, layout="threads")
-    assert resolve_config("ppo", ENV_ID).layout == "subproc"  # today's layout stays the default
+    # the batched default, 16 envs, the rollout and update ratios of the 2-env runs before it
+    ppo, sac = resolve_config("ppo", ENV_ID), resolve_config("sac", ENV_ID)
+    assert ppo.layout == sac.layout == "subproc-batched" and ppo.n_envs == sac.n_envs == 16
+    assert ppo.n_envs * ppo.hyperparams["n_steps"] == 2048
+    assert sac.hyperparams["gradient_steps"] / (sac.hyperparams["train_freq"] * sac.n_envs) == 0.5
+
+
+def test_a_run_config_written_before_layouts_existed_means_subproc(tmp_path):
+    from pih_gym.training.config import TrainConfig, resolve_config
+
+    data = resolve_config("ppo", ENV_ID, n_envs=2).to_dict()
+    del data["layout"]
+    assert TrainConfig.from_dict(data).layout == "subproc"
 
 
 def _monitor_episodes(monitor_dir) -> list[tuple[int, bool, float]]:

@@ -73,7 +73,9 @@ def tiny_yaml(tmp_path_factory) -> dict[str, Path]:
 
 
 def tiny_config(algo: str, tiny_yaml, **options) -> TrainConfig:
-    run = {**FAST_EVAL, **options}
+    """A tiny run in the ``subproc`` layout (single envs with a Monitor file each; the batched
+    layouts have their own tests in ``test_train_layouts.py``)."""
+    run = {"layout": "subproc", **FAST_EVAL, **options}
     env_kwargs = run.pop("env_kwargs", SHORT)
     total = run.pop("total_timesteps", None)
     n_envs = run.pop("n_envs", None)
@@ -110,7 +112,7 @@ def test_shipped_hyperparams_cover_both_env_ids_and_build_the_model(algo):
     assert set(pih_gym.ENV_IDS) <= set(data)
     for env_id in pih_gym.ENV_IDS:
         config = resolve_config(algo, env_id)
-        assert config.n_envs == 2 and config.total_timesteps >= 100_000
+        assert config.n_envs == 16 and config.total_timesteps >= 100_000
         assert config.hyperparams["normalize"] is True
         assert isinstance(config.hyperparams["policy_kwargs"], dict)
     from stable_baselines3.common.vec_env import DummyVecEnv
@@ -329,12 +331,20 @@ def test_resume_continues_the_step_counter_and_the_replay_buffer(tmp_path, tiny_
 
 
 @pytest.mark.slow  # trains
+def test_cli_torch_threads_is_checked_and_fixed_for_a_run(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["train", "--algo", "sac", "--env", V0, "--torch-threads", "0", "--quiet",
+              "--out", str(tmp_path / "sac")])
+    assert exit_info.value.code == 2
+    assert "torch_threads must be an integer >= 1, got 0" in capsys.readouterr().err
+
+
 def test_cli_trains_with_subprocess_envs_and_resumes(tmp_path, tiny_yaml, capsys):
     run_dir = tmp_path / "ppo2"
     common = ["--algo", "ppo", "--env", V0, "--env-kwargs", "max_episode_s=0.5",
               "--hyperparams", str(tiny_yaml["ppo"])]
     assert main(["train", *common, "--n-envs", "2", "--params", "n_steps=32",
-                 "--total-timesteps", "64", "--eval-freq", "0", "--quiet",
+                 "--total-timesteps", "64", "--eval-freq", "0", "--quiet", "--layout", "subproc",
                  "--out", str(run_dir)]) == 0
     config = TrainConfig.load(run_dir)
     assert (config.n_envs, config.hyperparams["n_steps"], config.eval_freq) == (2, 32, 0)
@@ -343,6 +353,10 @@ def test_cli_trains_with_subprocess_envs_and_resumes(tmp_path, tiny_yaml, capsys
     assert main(["train", "--resume", str(run_dir), "--total-timesteps", "128", "--quiet"]) == 0
     assert load_trained(run_dir)[0].num_timesteps == 128  # 64 before + 64 new
     capsys.readouterr()
+    with pytest.raises(SystemExit) as exit_info:  # the learner's threads are the run's own
+        main(["train", "--resume", str(run_dir), "--torch-threads", "2", "--quiet"])
+    assert exit_info.value.code == 2
+    assert "--resume cannot change torch_threads" in capsys.readouterr().err
     for budget in ([], ["--total-timesteps", "128"]):  # a finished run: exit 2, the fix, no logs
         with pytest.raises(SystemExit) as exit_info:
             main(["train", "--resume", str(run_dir), *budget, "--quiet"])

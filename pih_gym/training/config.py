@@ -319,13 +319,16 @@ class TrainConfig:
     """Budget of the run in agent steps, counted from 0 (a resumed run trains the rest)."""
     n_envs: int = 1
     """Parallel training envs, in :attr:`layout`."""
-    layout: str = "subproc"
-    """Where the training envs run (:data:`~pih_gym.training.envs.LAYOUTS`): ``subproc``,
-    single monitored envs in ``SubprocVecEnv`` workers when ``n_envs`` > 1 (else
-    ``DummyVecEnv``); ``batched``, one ``BatchedPegInHoleVecEnv`` in the learner's process;
-    ``subproc-batched``, a ``SubprocBatchedVecEnv`` with one worker per CPU (at most
-    ``n_envs``). Env ``i`` steps bit for bit the same in every layout and worker count
-    (``tests/test_train_layouts.py``)."""
+    layout: str = "subproc-batched"
+    """Where the training envs run (:data:`~pih_gym.training.envs.LAYOUTS`):
+    ``subproc-batched`` (the default), a ``SubprocBatchedVecEnv`` with one worker per CPU (at
+    most ``n_envs``), each stepping its envs on one batched loop; ``batched``, one
+    ``BatchedPegInHoleVecEnv`` in the learner's process; ``subproc``, single monitored envs in
+    ``SubprocVecEnv`` workers when ``n_envs`` > 1 (else ``DummyVecEnv``), the default before
+    ``pih-gym bench --training`` measured the batched one at about twice its speed
+    (``docs/training_throughput/``). Env ``i`` steps bit for bit the same in every layout and
+    worker count (``tests/test_train_layouts.py``); a run's ``config.yml`` without the key
+    (written before layouts existed) means ``subproc``."""
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     """``gymnasium.make`` keywords of every training and evaluation env."""
     seed: int = 0
@@ -400,6 +403,7 @@ class TrainConfig:
     def from_dict(cls, data: Mapping[str, Any]) -> TrainConfig:
         names = {f.name for f in dataclasses.fields(cls)}
         values = {k: v for k, v in data.items() if k in names}
+        values.setdefault("layout", "subproc")  # the only layout before the key existed
         values["env_kwargs"] = {k: lists_to_tuples(v) for k, v in dict(values.get("env_kwargs") or
                                                                {}).items()}
         if "eval_offsets_m" in values:

@@ -34,6 +34,9 @@ class RunCurves:
     eval_timesteps: np.ndarray
     eval_return: np.ndarray
     eval_success: np.ndarray
+    train_wall_s: np.ndarray
+    """Wall time at each training episode's end [s] since the run's first invocation started
+    (the Monitor's clock; invocations laid end to end, the gaps between them left out)."""
 
 
 def _start_timesteps(run_dir: Path) -> list[int]:
@@ -44,13 +47,20 @@ def _start_timesteps(run_dir: Path) -> list[int]:
     return [int(i.get("start_timesteps", 0)) for i in invocations] or [0]
 
 
-def _read_monitor(path: Path) -> list[tuple[float, float, int, bool]]:
-    """(end time [s, absolute], return, length, success) of each episode in a Monitor file."""
+def _monitor_start(path: Path) -> float:
+    """The ``t_start`` (Unix time [s]) of a Monitor file's header line."""
     with path.open() as handle:
         first = handle.readline()
-        if not first.startswith("#"):
-            raise ValueError(f"{path} is not an SB3 Monitor file (no '#{{...}}' header line)")
-        t_start = float(json.loads(first[1:])["t_start"])
+    if not first.startswith("#"):
+        raise ValueError(f"{path} is not an SB3 Monitor file (no '#{{...}}' header line)")
+    return float(json.loads(first[1:])["t_start"])
+
+
+def _read_monitor(path: Path) -> list[tuple[float, float, int, bool]]:
+    """(end time [s, absolute], return, length, success) of each episode in a Monitor file."""
+    t_start = _monitor_start(path)
+    with path.open() as handle:
+        handle.readline()
         rows = []
         for row in csv.DictReader(handle):
             try:
@@ -68,12 +78,17 @@ def load_curves(run_dir: str | Path) -> RunCurves:
 
     run_dir = Path(run_dir)
     starts = _start_timesteps(run_dir)
-    steps, returns, successes = [], [], []
+    steps, returns, successes, walls = [], [], [], []
+    elapsed = 0.0  # wall seconds of the earlier invocations
     for k, start in enumerate(starts, start=1):
-        episodes = sorted(row for path in sorted((run_dir / "logs" / f"run_{k}").glob(
-            "train_*.monitor.csv")) for row in _read_monitor(path))
+        files = sorted((run_dir / "logs" / f"run_{k}").glob("train_*.monitor.csv"))
+        episodes = sorted(row for path in files for row in _read_monitor(path))
         if not episodes:
             continue
+        t_start = min(_monitor_start(path) for path in files)
+        wall = np.array([e[0] for e in episodes]) - t_start + elapsed
+        elapsed = float(wall[-1])
+        walls.append(wall)
         lengths = np.array([e[2] for e in episodes])
         steps.append(start + np.cumsum(lengths))
         returns.append(np.array([e[1] for e in episodes]))
@@ -95,7 +110,7 @@ def load_curves(run_dir: str | Path) -> RunCurves:
         return np.concatenate(parts) if parts else np.zeros(0)
 
     return RunCurves(joined(steps), joined(returns), joined(successes), eval_steps, eval_return,
-                     eval_success)
+                     eval_success, joined(walls))
 
 
 def rolling_mean(values: np.ndarray, window: int) -> np.ndarray:

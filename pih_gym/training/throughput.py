@@ -16,11 +16,13 @@ process; ``subproc-batched``: a batched loop of ``N / W`` envs in each of ``W`` 
   VecNormalize, policy, learner updates; model construction excluded), the shipped
   hyperparameters of ``training/hyperparams/{ppo,sac}.yml`` with: PPO ``n_steps`` shortened so a
   rollout is ``rollout_samples`` agent steps over all envs (``rollouts`` rollouts, each followed
-  by its 10-epoch update); SAC ``learning_starts`` shortened, ``train_freq`` / ``gradient_steps``
-  as shipped (per vector step, so the updates per agent step fall as ``n_envs`` grows:
-  ``updates_per_agent_step``); ``sac_equal_updates``: the same with ``gradient_steps`` scaled so
-  the layout makes the shipped 2-env run's updates per agent step (0.5), the issue's
-  comparison at equal learning work;
+  by its 10-epoch update); SAC ``learning_starts`` shortened and ``gradient_steps`` per
+  ``train_freq`` vector steps scaled to the layout's ``n_envs`` so that every layout makes the
+  YAML's updates per agent step (``updates_per_agent_step``: 0.5, as the 2-env runs made
+  before the batched default; the issue's comparison at equal learning work);
+  ``sac_one_update_per_vector_step``: SAC with ``gradient_steps`` 1, where that differs (the
+  updates per agent step fall as ``n_envs`` grows, and the throughput rises towards the
+  env-only ceiling: the cost of the learner's work, ``training/README.md``);
 * ``env_step_s`` — wall time the learner's process spends in the layout's ``step_async`` +
   ``step_wait`` during ``learn`` (the physics, or waiting for the workers' physics and pipes);
   ``other_s`` — the rest of the learn time outside ``train()``: policy inference, VecNormalize,
@@ -33,8 +35,12 @@ process; ``subproc-batched``: a batched loop of ``N / W`` envs in each of ``W`` 
   ``subproc`` in the same run (the issue's ≥ 1.8 goal for PPO training).
 
 All figures are wall time: the work is spread over processes. On a loaded machine they mean
-little alone; compare the ratios of one run (``docs/benchmark.md``). The learner runs with one
-torch thread, as ``pih-gym train`` does.
+little alone; compare the ratios of one run (``docs/benchmark.md``). Each layout is measured in
+a fresh interpreter of its own (``spawn``), as ``pih-gym train`` runs one layout per process:
+measured one after another in one process, the later layouts' windows read 20-35 % lower than
+the same layout measured alone (``docs/training_throughput/README.md``). The learner runs with
+the layout's ``learner_threads`` torch threads (1 unless the layout says otherwise, as
+``pih-gym train`` defaults to).
 """
 
 from __future__ import annotations
@@ -168,18 +174,69 @@ def _layout_envs(layout: str, n_envs: int, workers: int) -> Any:
                                env_config(ENV_ID, {}).max_episode_steps, None, workers=workers)
 
 
-DEFAULT_LAYOUTS: tuple[tuple[str, int], ...] = (("subproc", 2), ("batched", 16),
-                                                ("subproc-batched", 16))
-"""(layout, n_envs) measured by default: today's ``pih-gym train`` layout, the batched env in
-this process, and a batched env of 8 in each of 2 workers."""
+DEFAULT_LAYOUTS: tuple[tuple[str, int] | tuple[str, int, int], ...] = (
+    ("subproc", 2), ("batched", 16), ("subproc-batched", 16), ("subproc-batched", 16, 2))
+"""(layout, n_envs[, learner_threads]) measured by default: the ``SubprocVecEnv`` of 2 single
+envs (``pih-gym train`` before the batched default), the batched env in the learner's process,
+a batched env of 8 in each of 2 workers (the default since), and the same with 2 torch threads in
+the learner (whose updates run while the workers wait for the next actions)."""
+
+
+def layout_key(layout: str, n_envs: int, learner_threads: int = 1) -> str:
+    """``"subproc-batched(16)"``; ``"subproc-batched(16), 2 threads"`` for 2 learner threads."""
+    return f"{layout}({n_envs})" + ("" if learner_threads == 1 else
+                                    f", {learner_threads} threads")
+
+
+def _layout_process(conn: Any, layout: str, n_envs: int, learner_threads: int,
+                    kwargs: dict[str, Any]) -> None:
+    """Body of the fresh process of :func:`measure_layout_alone`: ``("ok", figures)`` or
+    ``("error", traceback)`` through ``conn``."""
+    import traceback
+
+    from pih_gym.execution import set_torch_threads
+
+    try:
+        set_torch_threads(learner_threads)
+        conn.send(("ok", measure_layout(layout, n_envs, **kwargs)))
+    except BaseException:  # reported to the parent, which raises it
+        conn.send(("error", traceback.format_exc()))
+    finally:
+        conn.close()
+
+
+def measure_layout_alone(layout: str, n_envs: int, learner_threads: int = 1,
+                         **kwargs: Any) -> dict[str, Any]:
+    """:func:`measure_layout` in a fresh ``spawn`` interpreter with ``learner_threads`` torch
+    threads (``RuntimeError`` with the child's traceback if it fails); the figures also carry
+    ``learner_threads``."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("spawn")
+    parent, child = ctx.Pipe(duplex=False)
+    process = ctx.Process(target=_layout_process,
+                          args=(child, layout, n_envs, learner_threads, kwargs))
+    process.start()
+    child.close()
+    try:
+        status, value = parent.recv()
+    except EOFError:
+        status, value = "error", "the process exited without a result"
+    finally:
+        process.join()
+        parent.close()
+    if status != "ok":
+        raise RuntimeError(f"measuring {layout_key(layout, n_envs, learner_threads)} failed "
+                           f"(exit code {process.exitcode}):\n{value}")
+    return {**value, "learner_threads": learner_threads}
 
 
 def measure_layout(layout: str, n_envs: int, *, workers: int = 2, window_steps: int,
                    ppo_steps: int, sac_steps: int, rollout_samples: int,
                    learning_starts: int, quick: bool) -> dict[str, Any]:
     """The figures of one layout: env-only windows around PPO and SAC training (and
-    ``sac_equal_updates``) on one vector env (built once, so every figure uses the same envs
-    and processes)."""
+    ``sac_one_update_per_vector_step``) on one vector env (built once, so every figure uses
+    the same envs and processes)."""
     venv = _layout_envs(layout, n_envs, workers)
     try:
         env_only_window(venv, max(n_envs, window_steps // 8))  # first use: caches, page faults
@@ -187,14 +244,15 @@ def measure_layout(layout: str, n_envs: int, *, workers: int = 2, window_steps: 
         out: dict[str, Any] = {"layout": layout, "n_envs": n_envs}
         if layout == "subproc-batched":
             out["workers"] = workers
-        runs = [("ppo", "ppo", ppo_steps), ("sac", "sac", sac_steps)]
-        if equal_updates_gradient_steps(n_envs) is not None:
-            runs.append(("sac_equal_updates", "sac", sac_steps))
-        for name, algo, steps in runs:
+        sac_steps_per_call = sac_gradient_steps(n_envs)
+        runs = [("ppo", "ppo", ppo_steps, None), ("sac", "sac", sac_steps, sac_steps_per_call)]
+        if sac_steps_per_call != 1:
+            runs.append(("sac_one_update_per_vector_step", "sac", sac_steps, 1))
+        for name, algo, steps, gradient_steps in runs:
             hp = algo_hyperparams(algo, n_envs, rollout_samples=rollout_samples,
                                   learning_starts=learning_starts, quick=quick)
-            if name == "sac_equal_updates":
-                hp["gradient_steps"] = equal_updates_gradient_steps(n_envs)
+            if gradient_steps is not None:
+                hp["gradient_steps"] = gradient_steps
             figures = measure_training(venv, algo, hp, steps)
             windows.append(env_only_window(venv, window_steps))
             ceiling = (windows[-2] + windows[-1]) / 2
@@ -207,48 +265,47 @@ def measure_layout(layout: str, n_envs: int, *, workers: int = 2, window_steps: 
     return out
 
 
-def equal_updates_gradient_steps(n_envs: int) -> int | None:
-    """SAC ``gradient_steps`` that give ``n_envs`` envs the shipped updates per agent step
-    (shipped: ``gradient_steps / (train_freq * n_envs)`` of the YAML's own ``n_envs``), or None
-    when that is the shipped value or not a whole number of steps."""
+def sac_gradient_steps(n_envs: int) -> int:
+    """SAC ``gradient_steps`` per ``train_freq`` vector steps of ``n_envs`` envs that make the
+    YAML's updates per agent step (``gradient_steps / (train_freq * n_envs)`` of its own
+    ``n_envs``); ``ValueError`` when that is not a whole number."""
     from pih_gym.training.config import default_hyperparams_path, load_hyperparams
 
     hp = load_hyperparams(default_hyperparams_path("sac"), "sac", ENV_ID)
     shipped_n, steps = int(hp.get("n_envs", 1)), int(hp.get("gradient_steps", 1))
-    if n_envs == shipped_n or (steps * n_envs) % shipped_n:
-        return None
+    if (steps * n_envs) % shipped_n:
+        raise ValueError(f"{n_envs} envs cannot make the YAML's {steps} gradient steps per "
+                         f"{shipped_n} envs in whole gradient steps")
     return steps * n_envs // shipped_n
 
 
-ALGO_RUNS = ("ppo", "sac", "sac_equal_updates")
-"""The trainings of a layout (``sac_equal_updates`` only where ``n_envs`` differs from the
-YAML's)."""
+ALGO_RUNS = ("ppo", "sac", "sac_one_update_per_vector_step")
+"""The trainings of a layout (``sac_one_update_per_vector_step`` only where it differs from
+``sac``)."""
 RATIO_KEYS = ("training_steps_per_s", "env_only_steps_per_s", "learner_s_per_update")
 
 
 def run_training_benchmark(quick: bool = False,
-                           layouts: Sequence[tuple[str, int]] = DEFAULT_LAYOUTS,
-                           workers: int = 2) -> dict[str, Any]:
-    """All figures (see the module docstring); ``quick``: tiny budgets (for tests)."""
-    from pih_gym.execution import set_torch_threads
-
-    set_torch_threads(1)
+                           layouts: Sequence[tuple[str, int] | tuple[str, int, int]]
+                           = DEFAULT_LAYOUTS, workers: int = 2) -> dict[str, Any]:
+    """All figures (see the module docstring), each layout (``(layout, n_envs)`` or
+    ``(layout, n_envs, learner_threads)``) in a fresh process; ``quick``: tiny budgets (for
+    tests)."""
     budgets = dict(window_steps=32, ppo_steps=64, sac_steps=48, rollout_samples=32,
                    learning_starts=16) if quick else \
-        dict(window_steps=1024, ppo_steps=3072, sac_steps=2048, rollout_samples=1024,
-             learning_starts=256)
+        dict(window_steps=2048, ppo_steps=8192, sac_steps=4096, rollout_samples=2048,
+             learning_starts=512)
     result: dict[str, Any] = {"env_id": ENV_ID, "quick": quick, "budgets": budgets,
                               "layouts": {}}
-    for layout, n in layouts:
-        key = f"{layout}({n})"
-        result["layouts"][key] = measure_layout(layout, n, workers=workers, quick=quick,
-                                                **budgets)
+    for spec in layouts:
+        result["layouts"][layout_key(*spec)] = measure_layout_alone(
+            *spec, workers=workers, quick=quick, **budgets)
     base = next((v for k, v in result["layouts"].items() if k.startswith("subproc(")), None)
     if base is not None:
         for figures in result["layouts"].values():
             for name in ALGO_RUNS:
-                if name in figures:  # sac_equal_updates: against subproc's shipped SAC
-                    reference = base[name.removesuffix("_equal_updates")]
+                if name in figures:  # SAC's variant: against the reference's equal updates
+                    reference = base[name.removesuffix("_one_update_per_vector_step")]
                     figures[name]["over_subproc"] = {
                         k: figures[name][k] / reference[k] for k in RATIO_KEYS}
     return result

@@ -11,10 +11,10 @@
 
 pih_gym/PegInHole-v0: &peg-in-hole
   policy: MlpPolicy
-  n_timesteps: 500000        # ~75 min at the measured ~120 agent steps/s with 2 envs
-  n_envs: 2                  # one worker per core
+  n_timesteps: 500000        # ~20 min at the ~400 agent steps/s of pih-gym bench --training
+  n_envs: 16                 # the default layout: a batched loop of 8 envs on each core
   normalize: true            # VecNormalize: observation and reward (gamma below)
-  n_steps: 1024              # per env: 2048 samples (~7 episodes) per update
+  n_steps: 128               # per env: 2048 samples (~7 episodes) per update
   batch_size: 128            # 16 minibatches per epoch
   n_epochs: 10
   gamma: 0.99                # horizon ~100 steps = 5 s; the progress reward is dense

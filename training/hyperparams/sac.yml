@@ -9,8 +9,8 @@
 
 pih_gym/PegInHole-v0: &peg-in-hole
   policy: MlpPolicy
-  n_timesteps: 200000        # ~50 min at the measured ~75 agent steps/s (updating) with 2 envs
-  n_envs: 2                  # one worker per core; the learner updates between steps
+  n_timesteps: 200000        # ~25 min at the ~130 agent steps/s of pih-gym bench --training
+  n_envs: 16                 # the default layout: a batched loop of 8 envs on each core
   normalize: true            # VecNormalize: observation and reward (the buffer keeps raw values)
   buffer_size: 200000        # the whole run: nothing is forgotten (~35 MB per checkpoint)
   learning_starts: 3000      # 10 episodes of random K before the first update
@@ -18,8 +18,8 @@ pih_gym/PegInHole-v0: &peg-in-hole
   learning_rate: !!float 3e-4
   gamma: 0.99                # horizon ~100 steps = 5 s; the progress reward is dense
   tau: 0.005
-  train_freq: 1              # every vectorised step (2 agent steps)...
-  gradient_steps: 1          # ...one update: 0.5 updates per agent step, keeps the cores on the sim
+  train_freq: 1              # every vectorised step (16 agent steps)...
+  gradient_steps: 8          # ...8 updates: 0.5 updates per agent step (the learner's cost)
   ent_coef: auto
   policy_kwargs:
     net_arch: [256, 256]

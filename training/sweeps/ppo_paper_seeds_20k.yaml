@@ -5,6 +5,9 @@
 #
 #   pih-gym sweep training/sweeps/ppo_paper_seeds_20k.yaml --out sweeps/ppo_paper_seeds_20k
 #   pih-gym sweep-report sweeps/ppo_paper_seeds_20k
+#
+# That result predates the batched default layout: its trials ran 2 envs in `subproc` with
+# `n_steps` 1024 (the same 2048 samples per update as today's 16 x 128).
 name: ppo_paper_seeds_20k
 algorithms: [ppo]
 envs:
@@ -12,7 +15,7 @@ envs:
     kwargs: {action_mode: paper}
 seeds: [0, 1, 2, 3, 4]
 total_timesteps: 20000
-resources: {cpus: 2}         # = n_envs of ppo.yml: one SubprocVecEnv worker per CPU
+resources: {cpus: 2}         # the default subproc-batched layout: one worker per CPU
 training:
   checkpoint_freq: 10000
   eval_freq: 10000

@@ -10,7 +10,7 @@ name: ppo_seeds
 algorithms: [ppo]
 envs: [pih_gym/PegInHole-v0]
 seeds: [0, 1, 2, 3, 4]
-resources: {cpus: 2}         # = n_envs of ppo.yml: one SubprocVecEnv worker per CPU
+resources: {cpus: 2}         # the default subproc-batched layout: one worker per CPU
 evaluation:
   grid: paper                # {-5, 0, 5}^2 mm
   trials: 1                  # no randomisation in the default env: trials would repeat
