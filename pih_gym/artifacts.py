@@ -11,6 +11,11 @@ A model directory (a training run's root, its ``best/`` or one of its checkpoint
 
 :mod:`pih_gym.training.checkpoints` writes them; :func:`model_file`, :func:`read_env_kwargs`,
 :func:`read_model_meta`, :func:`load_model` and :func:`load_vecnormalize` read them.
+
+The shipped models (``training/pretrained/<name>/`` in the repository, installed as
+``pih_gym/pretrained/<name>/`` by the wheel) are found by name: :func:`pretrained_models`, and
+:func:`model_file` takes a bare name such as ``ppo_paper_20mm`` where no such file or
+directory exists.
 """
 
 from __future__ import annotations
@@ -22,8 +27,8 @@ from typing import Any
 
 __all__ = [
     "ENV_KWARGS_FILE", "MODEL_FILE", "MODEL_META_FILE", "REPLAY_BUFFER_FILE",
-    "VECNORMALIZE_FILE", "load_model", "load_vecnormalize", "model_file", "read_env_kwargs",
-    "read_model_meta",
+    "VECNORMALIZE_FILE", "load_model", "load_vecnormalize", "model_file", "pretrained_models",
+    "read_env_kwargs", "read_model_meta",
 ]
 
 MODEL_FILE = "model.zip"
@@ -39,9 +44,30 @@ REPLAY_BUFFER_FILE = "replay_buffer.pkl"
 """SAC's replay buffer in a checkpoint."""
 
 
+def pretrained_roots() -> tuple[Path, ...]:
+    """Where shipped models live: ``pih_gym/pretrained`` of an installed wheel, then
+    ``training/pretrained`` of a source checkout (the editable install's)."""
+    here = Path(__file__).resolve().parent
+    return here / "pretrained", here.parent / "training" / "pretrained"
+
+
+def pretrained_models() -> dict[str, Path]:
+    """Name → directory of every shipped model (a directory holding ``model.zip``), sorted by
+    name; the first root of :func:`pretrained_roots` that has a name wins."""
+    found: dict[str, Path] = {}
+    for root in pretrained_roots():
+        if root.is_dir():
+            for directory in sorted(root.iterdir()):
+                if (directory / MODEL_FILE).is_file():
+                    found.setdefault(directory.name, directory)
+    return dict(sorted(found.items()))
+
+
 def model_file(path: str | Path) -> Path:
-    """The model a path names: the file itself, a directory's ``model.zip``, or the path with
-    ``.zip`` appended (SB3 saves ``name`` as ``name.zip``); ``FileNotFoundError`` otherwise."""
+    """The model a path names: the file itself, a directory's ``model.zip``, the path with
+    ``.zip`` appended (SB3 saves ``name`` as ``name.zip``), or, for a bare name that is none of
+    these, the shipped model of that name (:func:`pretrained_models`); ``FileNotFoundError``
+    otherwise."""
     given = Path(path)
     if given.is_file():
         return given
@@ -51,6 +77,8 @@ def model_file(path: str | Path) -> Path:
         raise FileNotFoundError(f"directory {str(path)!r} holds no {MODEL_FILE}")
     if given.suffix != ".zip" and given.with_suffix(".zip").is_file():
         return given.with_suffix(".zip")
+    if len(given.parts) == 1 and str(given) in (shipped := pretrained_models()):
+        return shipped[str(given)] / MODEL_FILE
     raise FileNotFoundError(f"model file not found: {str(path)!r}")
 
 

@@ -147,8 +147,12 @@ def _model_path(name_or_path: str | Path) -> Path:
         path = Path(name_or_path)
         if path.exists() or path.suffix == ".zip" or len(path.parts) > 1:
             raise
+    from pih_gym.artifacts import pretrained_models
+
+    shipped = ", ".join(pretrained_models()) or "none installed"
     raise ValueError(f"unknown policy {str(name_or_path)!r}: not a baseline "
-                     f"({', '.join(BASELINES)}) nor a path to a saved SB3 model (.zip)")
+                     f"({', '.join(BASELINES)}), a shipped model ({shipped}) nor a path to a "
+                     f"saved SB3 model (.zip)")
 
 
 def policy_env_kwargs(name_or_path: str | Path) -> dict[str, Any]:

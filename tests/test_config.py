@@ -186,9 +186,16 @@ CHANGED_VALUE = {
     ("randomization", "clearance_range_m"): (30e-6, 50e-6),
     ("randomization", "force_noise_std_n"): 0.3,
     ("scene", "contact_time_constant_s"): 0.002,
+    ("force_budget_n",): 150.0,
+    ("randomization", "force_budget_range_n"): (50.0, 100.0),
 }
-#: Other fields an override changes too: the peg takes the paper's clearance of that peg.
-ALSO_CHANGES = {("scene", "peg_diameter_m"): {("scene", "clearance_m")}}
+#: Fields that need another one set with them: the budget's uses need a budget.
+NEEDS = {path: {("force_budget_n",): 150.0} for path in (
+    ("randomization", "force_budget_range_n"), ("stop_over_budget",), ("observe_force_budget",))}
+#: Other fields an override changes too: the peg takes the paper's clearance of that peg, and
+#: the fields of NEEDS.
+ALSO_CHANGES = {("scene", "peg_diameter_m"): {("scene", "clearance_m")},
+                **{path: set(needed) for path, needed in NEEDS.items()}}
 
 
 def _candidates(value):
@@ -213,8 +220,9 @@ def _override_each_leaf():
     for path, default in _leaves(_default()).items():
         values = [CHANGED_VALUE[path]] if path in CHANGED_VALUE else _candidates(default)
         for value in values:
+            needed = {".".join(p): v for p, v in NEEDS.get(path, {}).items()}
             try:
-                config = PegInHoleConfig.from_kwargs(**{".".join(path): value})
+                config = PegInHoleConfig.from_kwargs(**{".".join(path): value}, **needed)
             except ValueError:
                 continue
             out.append((path, value, config))
@@ -226,7 +234,7 @@ def _override_each_leaf():
 
 def test_the_tree_has_the_fields_this_test_knows():
     leaves = _leaves(_default())
-    assert len(leaves) == 65
+    assert len(leaves) == 70
     assert ("controller", "joint", "filter_cutoff_hz") in leaves  # two levels down
     assert set(CHANGED_VALUE) <= set(leaves)
 
@@ -256,7 +264,8 @@ def test_every_unique_flat_name_is_the_same_override_and_shared_ones_are_refused
                 PegInHoleConfig.from_kwargs(**{path[-1]: value})
             assert all(repr(q) in str(error.value) for q in by_name[path[-1]])
         else:
-            assert PegInHoleConfig.from_kwargs(**{path[-1]: value}) == config, path
+            needed = {p[-1]: v for p, v in NEEDS.get(path, {}).items()}
+            assert PegInHoleConfig.from_kwargs(**{path[-1]: value}, **needed) == config, path
 
 
 def test_sections_take_a_config_object_or_a_dict_of_their_fields():

@@ -22,6 +22,7 @@ import torch
 import yaml
 
 import pih_gym
+from pih_gym.artifacts import model_file, pretrained_models, read_model_meta
 from pih_gym.cli import build_parser, main
 from pih_gym.evaluation import GRIDS
 from pih_gym.policies import SB3Policy, load_policy, policy_env_kwargs
@@ -640,23 +641,31 @@ def test_cli_keeps_its_sub_commands_and_new_runs_need_algo_env_out(tmp_path, cap
 PRETRAINED = Path(__file__).resolve().parents[1] / "training" / "pretrained"
 
 
-@pytest.mark.parametrize("name", ["ppo_paper_20mm", "sac_paper_20mm"])
+@pytest.mark.parametrize("name", list(pretrained_models()))
 def test_shipped_pretrained_models_load_with_their_interface_and_act(name):
-    """The committed models load from their directory with their VecNormalize statistics and
-    env_kwargs.json (paper mode: 2 actions), act deterministically within [-1, 1], and
-    refuse an env of another action mode by name."""
+    """Every shipped model loads by name with its VecNormalize statistics and env_kwargs.json,
+    acts deterministically within [-1, 1], and refuses an env of another action mode or peg by
+    name."""
     directory = PRETRAINED / name
-    kwargs = policy_env_kwargs(directory)
-    assert kwargs["action_mode"] == "paper"
-    env = gym.make(V0, **SHORT, max_episode_steps=10, **kwargs)
-    policy = load_policy(directory, env)
+    assert pretrained_models()[name] == directory
+    kwargs = policy_env_kwargs(name)
+    meta = read_model_meta(model_file(name))
+    env = gym.make(meta["env_id"], **SHORT, max_episode_steps=10, **kwargs)
+    policy = load_policy(name, env)
     assert isinstance(policy, SB3Policy) and policy.vecnormalize is not None
     obs, _ = env.reset(seed=0, options={"hole_offset": (0.003, 0.0)})
     first, _ = policy.predict(obs, deterministic=True)
     again, _ = policy.predict(obs, deterministic=True)
-    assert first.shape == (2,) and np.all(np.abs(first) <= 1.0)
+    assert first.shape == env.action_space.shape and np.all(np.abs(first) <= 1.0)
     np.testing.assert_array_equal(first, again)
     env.step(first)
     env.close()
-    with pytest.raises(ValueError, match="action_space"):
-        load_policy(directory, short_env())
+    other_peg = next(i for i in pih_gym.ENV_IDS if i != meta["env_id"])
+    with pytest.raises(ValueError, match="differs in: env_id"):
+        load_trained(name, other_peg, kwargs)
+    other_mode = "offdiag" if kwargs["action_mode"] != "offdiag" else "paper"
+    with pytest.raises(ValueError, match="differs in: action_mode"):
+        load_trained(name, meta["env_id"], {**kwargs, "action_mode": other_mode})
+    if kwargs["action_mode"] != "offdiag":
+        with pytest.raises(ValueError, match="action_space"):
+            load_policy(name, short_env())

@@ -42,6 +42,11 @@ class RewardConfig:
     """Once, when the episode ends in failure (force limit, divergence, tip lost). Without it
     ending an episode early is a way out of the time and force costs: PPO trained without it
     learned to fail within ~1.6 s (training/README.md)."""
+    budget: float = 10.0
+    """Per agent step, times the relative excess ``(peak − F_max) / F_max`` of the step's peak
+    measured tip force over the force budget F_max (``PegInHoleConfig.force_budget_n``; 0
+    without a budget): a step 10 % over the budget costs 1, ten times the ``force`` term's
+    slope at F_max = 100 N."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -66,6 +71,10 @@ class RandomizationConfig:
     """Overrides the sensor's force noise; torque noise is this × 0.02 m."""
     bias_std_n: float = 0.0
     """Per-episode sensor force bias, normal with this std [N] (torque bias × 0.02 m)."""
+    force_budget_range_n: tuple[float, float] | None = None
+    """Per-episode force budget F_max uniform in this range [N] (drawn after every other
+    randomisation, so the others' draws do not change); None: ``force_budget_n``. With
+    ``observe_force_budget``, one policy learns to serve every budget in the range."""
 
     def __post_init__(self) -> None:
         non_negative("hole_offset_half_range_m", self.hole_offset_half_range_m)
@@ -77,6 +86,9 @@ class RandomizationConfig:
             ordered_pair("clearance_range_m", self.clearance_range_m)
         if self.friction_range is not None:
             ordered_pair("friction_range", self.friction_range)
+        if self.force_budget_range_n is not None:
+            ordered_pair("force_budget_range_n", self.force_budget_range_n)
+            positive("force_budget_range_n", self.force_budget_range_n[0])
 
 
 @dataclass(frozen=True)
@@ -121,6 +133,20 @@ class PegInHoleConfig:
     """Append the tip twist (6) to the observation."""
     observe_stiffness: bool = False
     """Append the current K (21 upper-triangular entries, scaled) to the observation."""
+    force_budget_n: float | None = None
+    """Force budget F_max [N]: the peak measured tip force (over an agent step's ticks, impacts
+    included) the policy should stay under. A step's peak above it costs the ``budget`` reward
+    term and is counted in ``info["over_budget_steps"]``; with ``stop_over_budget`` it ends the
+    episode as a failure. None: no budget. Unlike ``max_force_n`` (the safety limit on the
+    step's mean force, which stays) it is a task condition: ``reset(options={"force_budget_n":
+    …})`` sets it for one episode, ``randomization.force_budget_range_n`` draws it."""
+    stop_over_budget: bool = False
+    """End the episode as a failure when a step's peak force exceeds the budget (a real cell's
+    protective stop), besides the ``budget`` reward term."""
+    observe_force_budget: bool = False
+    """Append the episode's force budget F_max / 100 N to the observation (last entry), so that
+    one policy can serve several budgets (the force-threshold conditioning of FORGE, Noseworthy
+    et al. 2024); needs ``force_budget_n``."""
 
     def __post_init__(self) -> None:
         integer_at_least("control_steps_per_action", self.control_steps_per_action, 1)
@@ -132,8 +158,20 @@ class PegInHoleConfig:
         if self.success_depth_m >= self.scene.hole_depth_m:
             raise ValueError(f"success_depth_m={self.success_depth_m} must be smaller than "
                              f"hole_depth_m={self.scene.hole_depth_m}")
-        for name in ("observe_velocity", "observe_stiffness"):
+        for name in ("observe_velocity", "observe_stiffness", "stop_over_budget",
+                     "observe_force_budget"):
             true_or_false(name, getattr(self, name))
+        if self.force_budget_n is not None:
+            positive("force_budget_n", self.force_budget_n)
+        else:
+            uses = [name for name, used in (
+                ("observe_force_budget", self.observe_force_budget),
+                ("stop_over_budget", self.stop_over_budget),
+                ("randomization.force_budget_range_n",
+                 self.randomization.force_budget_range_n is not None)) if used]
+            if uses:
+                raise ValueError(f"{', '.join(uses)} needs a force budget: set force_budget_n "
+                                 f"(the nominal F_max [N], which an evaluation uses)")
         if self.max_episode_steps < 1:
             raise ValueError(f"max_episode_s={self.max_episode_s} is shorter than one agent step")
 

@@ -14,16 +14,19 @@ Observation (float32, clipped to ±10), index by index — all of it what a real
 9–11  tip rotation vector from the vertical start pose     / 0.05 rad
 12–17 (``observe_velocity``) tip twist v, ω                / 0.05 m/s, 0.5 rad/s
 …     (``observe_stiffness``) the 21 upper-triangular K    / their action ranges
+last  (``observe_force_budget``) the force budget F_max    / 100 N
 ====  ===================================================  ==============
 
 Reward = Σ weight × term (:class:`~pih_gym.envs.config.RewardConfig`), each term in
 ``info["reward_<term>"]``: ``progress`` (privileged: decrease of lateral error + remaining
 depth to the success depth), ``success``, ``force`` (measured peak above a threshold), ``time``,
-``failure`` (once, when the episode ends in failure).
+``failure`` (once, when the episode ends in failure), ``budget`` (the relative excess of the
+step's measured peak over the force budget ``force_budget_n``, when there is one).
 
 Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured
 force, averaged over the agent step, above ``max_force_n``; physics divergence —
-``info["diverged"]`` —; or the tip farther than ``lost_distance_m`` from the hole axis).
+``info["diverged"]`` —; or the tip farther than ``lost_distance_m`` from the hole axis; with
+``stop_over_budget``, a step's measured peak above the force budget).
 Every MuJoCo warning of the episode is counted in ``info["mujoco_warnings"]`` (empty if none).
 Truncation at ``max_episode_s``, by the env itself and by the registered entry point's
 ``TimeLimit`` of the same step count (:mod:`pih_gym.envs.registry`), so
@@ -49,7 +52,9 @@ _WRENCH_SCALE = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
 _POSE_SCALE = np.array([0.01, 0.01, 0.01, 0.05, 0.05, 0.05])
 _TWIST_SCALE = np.array([0.05, 0.05, 0.05, 0.5, 0.5, 0.5])
 _UPPER = np.triu_indices(6)
-REWARD_TERMS = ("progress", "success", "force", "time", "failure")
+REWARD_TERMS = ("progress", "success", "force", "time", "failure", "budget")
+FORCE_BUDGET_SCALE_N = 100.0
+"""The force budget's observation is F_max / this."""
 
 
 class PegInHoleEnv(gym.Env):
@@ -96,7 +101,8 @@ class PegInHoleEnv(gym.Env):
             raise ValueError("the loop was not built for this config's controller and scene")
         self.loop = loop
         self.action_space = gym.spaces.Box(-1.0, 1.0, (cfg.action.size,), np.float32)
-        size = 12 + 6 * cfg.observe_velocity + 21 * cfg.observe_stiffness
+        size = 12 + 6 * cfg.observe_velocity + 21 * cfg.observe_stiffness + \
+            cfg.observe_force_budget
         self.observation_space = gym.spaces.Box(-OBS_CLIP, OBS_CLIP, (size,), np.float32)
 
         # Start pose: tip above the nominal hole, peg vertical, from the home keyframe.
@@ -151,7 +157,8 @@ class PegInHoleEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         options = dict(options or {})
-        unknown = set(options) - {"hole_offset", "friction", "hole_tilt", "clearance"}
+        unknown = set(options) - {"hole_offset", "friction", "hole_tilt", "clearance",
+                                  "force_budget_n"}
         if unknown:
             raise ValueError(f"unknown reset option(s): {sorted(unknown)}")
         cfg, rng = self.config, self.np_random
@@ -187,8 +194,10 @@ class PegInHoleEnv(gym.Env):
         plant.set_friction(friction)
         self._configure_sensor(rng)
         self.loop.reset(qpos=self._start_q, seed=int(rng.integers(2**31)))
+        budget = self._episode_force_budget(options, rng)  # after every other draw
         self.loop.controller.set_stiffness(cfg.action.to_stiffness(np.zeros(cfg.action.size)))
         self._reset_episode_state()
+        self._budget = budget
         self._hole_offset = offset
         self._friction = friction
         start, _ = self.loop.start_pose()
@@ -238,7 +247,10 @@ class PegInHoleEnv(gym.Env):
         self._max_force = max(self._max_force, peak_force)
         depth, lateral = self._tip_in_hole()
         success = depth >= cfg.success_depth_m and lateral < 0.5 * cfg.scene.peg_radius_m
-        failure = diverged or mean_force > cfg.max_force_n or lateral > cfg.lost_distance_m
+        over_budget = self._budget is not None and peak_force > self._budget
+        self._over_budget_steps += over_budget
+        failure = diverged or mean_force > cfg.max_force_n or lateral > cfg.lost_distance_m or \
+            (over_budget and cfg.stop_over_budget)
         distance = self._distance_to_goal(depth, lateral)
         w = cfg.reward
         terms = {
@@ -247,6 +259,8 @@ class PegInHoleEnv(gym.Env):
             "force": -w.force * max(0.0, peak_force - w.force_threshold_n),
             "time": -w.time,
             "failure": -w.failure * float(failure and not success),
+            "budget": -w.budget * (peak_force - self._budget) / self._budget if over_budget
+            else 0.0,
         }
         self._distance = distance
         self._succeeded = self._succeeded or success
@@ -291,12 +305,37 @@ class PegInHoleEnv(gym.Env):
     def _reset_episode_state(self) -> None:
         self._steps = 0
         self._max_force = 0.0
+        self._budget = self.config.force_budget_n
+        self._over_budget_steps = 0
         self._succeeded = False
         self._diverged = False
         self._success_time: float | None = None
         self._t0 = 0.0
         self._hole_offset = np.zeros(2)
         self._friction = self.config.scene.friction
+
+    def _episode_force_budget(self, options: dict[str, Any],
+                              rng: np.random.Generator) -> float | None:
+        """The episode's force budget [N]: ``options["force_budget_n"]``, else a draw from
+        ``randomization.force_budget_range_n``, else ``force_budget_n`` (None: no budget)."""
+        cfg = self.config
+        if "force_budget_n" in options:
+            value = options["force_budget_n"]
+            if value is None and (cfg.observe_force_budget or cfg.stop_over_budget):
+                raise ValueError("force_budget_n=None: this env observes or stops on the "
+                                 "budget, so an episode needs one")
+            if value is not None:
+                try:
+                    value = float(value)
+                except (TypeError, ValueError):
+                    value = float("nan")
+                if not np.isfinite(value) or value <= 0:
+                    raise ValueError(f"force_budget_n must be a finite number > 0 [N], got "
+                                     f"{options['force_budget_n']!r}")
+            return value
+        if cfg.randomization.force_budget_range_n is not None:
+            return float(rng.uniform(*cfg.randomization.force_budget_range_n))
+        return cfg.force_budget_n
 
     def _configure_sensor(self, rng: np.random.Generator) -> None:
         rand = self.config.randomization
@@ -344,6 +383,8 @@ class PegInHoleEnv(gym.Env):
             parts.append(twist / _TWIST_SCALE)
         if self.config.observe_stiffness:
             parts.append(controller.stiffness[_UPPER] / self._k_scale)
+        if self.config.observe_force_budget:
+            parts.append([self._budget / FORCE_BUDGET_SCALE_N])
         obs = np.concatenate(parts)
         obs = np.nan_to_num(obs, nan=0.0, posinf=OBS_CLIP, neginf=-OBS_CLIP)
         return np.clip(obs, -OBS_CLIP, OBS_CLIP).astype(np.float32)
@@ -381,6 +422,8 @@ class PegInHoleEnv(gym.Env):
             "stiffness": k.copy(),
             "stiffness_eigenvalues": eigenvalues,
             "max_force_n": self._max_force,
+            "force_budget_n": self._budget,
+            "over_budget_steps": self._over_budget_steps,
             "sim_time_s": self.loop.time_s - self._t0,
             "insertion_time_s": self._success_time,
             "hunting_width_m": hunting_width,

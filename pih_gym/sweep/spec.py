@@ -323,7 +323,8 @@ def interface_keys(env_id: str) -> frozenset[str]:
     action mode."""
     from pih_gym.training.config import policy_env_kwargs
 
-    return frozenset(policy_env_kwargs(env_id, {}))
+    # observe_force_budget is in a model's interface only when set (it needs a budget)
+    return frozenset(policy_env_kwargs(env_id, {})) | {"observe_force_budget"}
 
 
 def evaluation_env_kwargs(trial: TrialSpec) -> dict[str, Any]:

@@ -61,6 +61,10 @@ neither the paper's {-5, 0, 5}² grid nor the dense 11 × 11 grid over ±8 mm; e
 both orientations (the arm reaches along x, so x and y errors are not symmetric)."""
 
 INTERFACE_TOP_KEYS = ("control_steps_per_action", "observe_velocity", "observe_stiffness")
+CONDITION_KEYS = ("force_budget_n",)
+"""Env keywords that ``env_kwargs.json`` carries for a conditioned policy beside its interface:
+the nominal force budget of a policy that observes it, the default of an evaluation, which may
+give another (so :func:`interface_mismatch` does not compare them)."""
 
 
 def algo_class(algo: str) -> type:
@@ -280,6 +284,9 @@ def policy_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, A
     kwargs.update(action)
     for key in INTERFACE_TOP_KEYS:
         kwargs[key] = getattr(config, key)
+    if config.observe_force_budget:  # only then: models saved before the flag match as before
+        kwargs["observe_force_budget"] = True
+        kwargs["force_budget_n"] = config.force_budget_n
     return _plain(kwargs)
 
 
@@ -291,8 +298,10 @@ def policy_interface(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, An
 
 def interface_mismatch(trained: Mapping[str, Any], requested: Mapping[str, Any],
                        what: str) -> None:
-    """``ValueError`` naming every differing interface entry with both values."""
-    keys = [k for k in dict.fromkeys([*trained, *requested]) if trained.get(k) != requested.get(k)]
+    """``ValueError`` naming every differing interface entry with both values (the
+    :data:`CONDITION_KEYS` are not compared)."""
+    keys = [k for k in dict.fromkeys([*trained, *requested])
+            if k not in CONDITION_KEYS and trained.get(k) != requested.get(k)]
     if not keys:
         return
     main = [k for k in ("env_id", "action_mode") if k not in keys] + keys

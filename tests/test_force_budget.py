@@ -1,0 +1,121 @@
+"""The force budget F_max: its reward term, its stop, its observation and its draw."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import pih_gym  # noqa: F401  (registers the ids)
+from pih_gym.envs.config import PegInHoleConfig
+from pih_gym.envs.peg_in_hole import FORCE_BUDGET_SCALE_N, PegInHoleEnv
+from pih_gym.loop import TickStats
+
+SHORT = {"max_episode_s": 1.0}
+
+
+def _stats(peak: float, mean: float = 5.0) -> TickStats:
+    return TickStats(np.array([peak]), np.array([mean]), np.array([False]))
+
+
+@pytest.mark.parametrize("peak, term, over", [(60.0, 0.0, 0), (120.0, 0.0, 0),
+                                               (132.0, -1.0, 1), (240.0, -10.0, 1)])
+def test_the_budget_term_is_zero_up_to_f_max_and_the_relative_excess_beyond(peak, term, over):
+    env = PegInHoleEnv(force_budget_n=120.0, **SHORT)
+    env.reset(seed=0)
+    _, _, terminated, _, info = env.finish_step(_stats(peak))
+    assert info["reward_budget"] == pytest.approx(term)  # weight 10 x (peak - 120) / 120
+    assert info["over_budget_steps"] == over and info["force_budget_n"] == 120.0
+    assert not terminated and not info["failure"]  # a cost, not a stop, by default
+    env.reset(seed=0)  # the count is per episode
+    assert env.finish_step(_stats(10.0))[4]["over_budget_steps"] == 0
+
+
+def test_without_a_budget_the_term_is_zero_and_the_info_says_none():
+    env = PegInHoleEnv(**SHORT)
+    env.reset(seed=0)
+    info = env.finish_step(_stats(5000.0, mean=50.0))[4]
+    assert info["reward_budget"] == 0.0 and info["force_budget_n"] is None
+    assert info["over_budget_steps"] == 0
+
+
+def test_stop_over_budget_ends_the_episode_as_a_failure():
+    env = PegInHoleEnv(force_budget_n=100.0, stop_over_budget=True, **SHORT)
+    env.reset(seed=0)
+    assert not env.finish_step(_stats(100.0))[2]
+    _, _, terminated, _, info = env.finish_step(_stats(100.5))
+    assert terminated and info["failure"] and info["reward_failure"] == -10.0
+    assert info["reward_budget"] == pytest.approx(-10.0 * 0.005)
+
+
+def test_observing_the_budget_appends_it_and_changes_nothing_else():
+    plain = gym.make("pih_gym/PegInHole-v0", force_budget_n=150.0, **SHORT)
+    seen = gym.make("pih_gym/PegInHole-v0", force_budget_n=150.0, observe_force_budget=True,
+                    **SHORT)
+    assert seen.observation_space.shape == (plain.observation_space.shape[0] + 1,)
+    a, _ = plain.reset(seed=3)
+    b, _ = seen.reset(seed=3)
+    np.testing.assert_array_equal(b[:-1], a)
+    assert b[-1] == pytest.approx(150.0 / FORCE_BUDGET_SCALE_N)
+    action = np.full(plain.action_space.shape, 0.3, np.float32)
+    for _ in range(5):
+        a, ra, *_ = plain.step(action)
+        b, rb, *_ = seen.step(action)
+        np.testing.assert_array_equal(b[:-1], a)
+        assert ra == rb and b[-1] == pytest.approx(1.5)
+    # a reset option sets one episode's budget, and the observation follows it
+    b, info = seen.reset(seed=3, options={"force_budget_n": 60.0})
+    assert b[-1] == pytest.approx(0.6) and info["force_budget_n"] == 60.0
+    assert seen.reset(seed=3)[0][-1] == pytest.approx(1.5)
+
+
+def test_a_budget_range_draws_one_budget_per_episode_after_the_other_draws():
+    fixed = PegInHoleEnv(force_budget_n=150.0, **SHORT)
+    drawn = PegInHoleEnv(force_budget_n=150.0, force_budget_range_n=(50.0, 300.0), **SHORT)
+    budgets = []
+    for seed in range(6):
+        _, info_fixed = fixed.reset(seed=seed)
+        _, info = drawn.reset(seed=seed)
+        np.testing.assert_array_equal(info["hole_offset_m"], info_fixed["hole_offset_m"])
+        budgets.append(info["force_budget_n"])
+    assert all(50.0 <= b <= 300.0 for b in budgets) and len(set(budgets)) == 6
+    assert drawn.reset(seed=2)[1]["force_budget_n"] == budgets[2]  # seeded
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"force_budget_n": -5.0}, r"force_budget_n must be > 0, got -5\.0"),
+    ({"observe_force_budget": True}, r"observe_force_budget needs a force budget"),
+    ({"stop_over_budget": True, "force_budget_range_n": (10.0, 20.0)},
+     r"stop_over_budget, randomization\.force_budget_range_n needs a force budget"),
+    ({"force_budget_n": 100.0, "force_budget_range_n": (200.0, 100.0)},
+     r"force_budget_range_n"),
+    ({"force_budget_n": 100.0, "force_budget_range_n": (0.0, 100.0)},
+     r"force_budget_range_n must be > 0, got 0\.0"),
+])
+def test_a_bad_budget_config_is_refused_by_name(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        PegInHoleConfig.from_kwargs(**kwargs)
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), "lots"])
+def test_a_bad_budget_reset_option_is_refused_by_name(value):
+    env = PegInHoleEnv(force_budget_n=100.0, **SHORT)
+    with pytest.raises(ValueError, match="force_budget_n must be a finite number > 0"):
+        env.reset(seed=0, options={"force_budget_n": value})
+    observed = PegInHoleEnv(force_budget_n=100.0, observe_force_budget=True, **SHORT)
+    with pytest.raises(ValueError, match="an episode needs one"):
+        observed.reset(seed=0, options={"force_budget_n": None})
+
+
+def test_the_policy_interface_carries_the_flag_and_the_nominal_budget_only_when_observed():
+    from pih_gym.training.config import interface_mismatch, policy_interface
+
+    env_id = "pih_gym/PegInHole-v0"
+    plain = policy_interface(env_id, {"force_budget_n": 150.0})
+    assert "observe_force_budget" not in plain and "force_budget_n" not in plain
+    assert plain == policy_interface(env_id, {})  # models saved before the budget match
+    seen = policy_interface(env_id, {"force_budget_n": 150.0, "observe_force_budget": True})
+    assert seen["observe_force_budget"] is True and seen["force_budget_n"] == 150.0
+    # another budget is an evaluation condition, not another interface
+    interface_mismatch(seen, policy_interface(env_id, {"force_budget_n": 80.0,
+                                                       "observe_force_budget": True}), "model")
+    with pytest.raises(ValueError, match="differs in: observe_force_budget"):
+        interface_mismatch(seen, plain, "model")
