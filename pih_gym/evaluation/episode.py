@@ -94,6 +94,7 @@ def _record(env: Any, info: dict[str, Any]) -> dict[str, Any]:
         "tip_error_mm": 1e3 * (tip[:2] - hole[:2]),
         "lateral_error_mm": 1e3 * info["lateral_error_m"],
         "insertion_depth_mm": 1e3 * info["insertion_depth_m"],
+        "stiffness": info["stiffness"],
     }
 
 
@@ -111,7 +112,19 @@ def _stack(samples: list[dict[str, Any]]) -> dict[str, np.ndarray]:
     trace["dz_admittance_mm"] = 1e3 * displacement[:, 2]
     trace["error_x_mm"] = error[:, 0]
     trace["error_y_mm"] = error[:, 1]
+    stiffness = np.array([s["stiffness"] for s in samples])  # (T, 6, 6)
+    for (i, j), name in zip(OFF_DIAGONAL, OFF_DIAGONAL_NAMES, strict=True):
+        trace[name] = stiffness[:, i, j]
     return trace
+
+
+STIFFNESS_AXES = ("x", "y", "z", "rx", "ry", "rz")
+"""K's rows and columns: translation x, y, z [m]; rotation about x, y, z [rad]."""
+OFF_DIAGONAL = tuple((i, j) for i in range(6) for j in range(i + 1, 6))
+"""The 15 upper off-diagonal entries of K (the ``offdiag`` mode's actions)."""
+OFF_DIAGONAL_NAMES = tuple(f"k_{STIFFNESS_AXES[i]}_{STIFFNESS_AXES[j]}" for i, j in OFF_DIAGONAL)
+"""Trace keys of :data:`OFF_DIAGONAL`: ``k_x_ry`` is K[x, rotation about y], the paper's
+k_xβ [N/rad]; ``k_y_rx`` its k_yα."""
 
 
 def run_episode(env: Any, policy: Any, offset_mm: tuple[float, float], seed: int,
