@@ -4,8 +4,12 @@
 # The budget: each training episode draws F_max uniformly in 100-300 N, the policy observes it
 # (observe_force_budget), and a step whose peak measured force exceeds it ends the episode as a
 # failure (stop_over_budget: a protective stop; the failure costs 10, the budget term
-# 10 x (peak - F_max) / F_max once). A per-step cost without the stop made giving up cheaper
-# than trying: the first run of this sweep learned to fail within 2 s (docs/learned/README.md).
+# 10 x (peak - F_max) / F_max once). The budget replaces the per-step force cost (reward_force:
+# 0): any cost that grows with the time spent in contact makes giving up cheaper than trying.
+# Three first tries, each stopped (docs/learned/offdiag_budget/README.md): a per-step budget
+# cost without the stop learned to fail within 2 s; the YAML's exploration failed every
+# episode; the env's force term (0.01 per N over 30 N, per step: -60 for 10 s of sliding at
+# 60 N) taught the policy to push the peg 25 mm off the hole (a failure, -10).
 # The evaluation holds F_max at the nominal 150 N without the stop, so every policy's episodes
 # run to the end and their peaks are counted as the analytic design's are.
 #
@@ -29,7 +33,7 @@ algorithms:
 envs:
   - id: pih_gym/PegInHole-v0
     kwargs: &budget {force_budget_n: 150.0, force_budget_range_n: [100.0, 300.0],
-                     observe_force_budget: true, stop_over_budget: true}
+                     observe_force_budget: true, stop_over_budget: true, reward_force: 0.0}
   - id: pih_gym/PegInHole30-v0
     kwargs: *budget
 seeds: 3
