@@ -17,16 +17,26 @@ def _stats(peak: float, mean: float = 5.0) -> TickStats:
 
 
 @pytest.mark.parametrize("peak, term, over", [(60.0, 0.0, 0), (120.0, 0.0, 0),
-                                               (132.0, -1.0, 1), (240.0, -10.0, 1)])
+                                               (132.0, -2.0, 1), (240.0, -20.0, 1)])
 def test_the_budget_term_is_zero_up_to_f_max_and_the_relative_excess_beyond(peak, term, over):
+    """The first step after a reset: the episode's peak is the step's."""
     env = PegInHoleEnv(force_budget_n=120.0, **SHORT)
     env.reset(seed=0)
     _, _, terminated, _, info = env.finish_step(_stats(peak))
-    assert info["reward_budget"] == pytest.approx(term)  # weight 10 x (peak - 120) / 120
+    assert info["reward_budget"] == pytest.approx(term)  # weight 20 x (peak - 120) / 120
     assert info["over_budget_steps"] == over and info["force_budget_n"] == 120.0
     assert not terminated and not info["failure"]  # a cost, not a stop, by default
     env.reset(seed=0)  # the count is per episode
     assert env.finish_step(_stats(10.0))[4]["over_budget_steps"] == 0
+
+
+def test_an_episode_pays_once_for_its_highest_peak_not_for_each_step_near_it():
+    env = PegInHoleEnv(force_budget_n=120.0, **SHORT)
+    env.reset(seed=0)
+    terms = [env.finish_step(_stats(peak))[4]["reward_budget"]
+             for peak in (132.0, 132.0, 100.0, 144.0, 138.0)]
+    assert terms == pytest.approx([-2.0, 0.0, 0.0, -2.0, 0.0])  # 20 x (144 - 120) / 120 in all
+    assert env.finish_step(_stats(60.0))[4]["over_budget_steps"] == 4
 
 
 def test_without_a_budget_the_term_is_zero_and_the_info_says_none():
@@ -43,7 +53,7 @@ def test_stop_over_budget_ends_the_episode_as_a_failure():
     assert not env.finish_step(_stats(100.0))[2]
     _, _, terminated, _, info = env.finish_step(_stats(100.5))
     assert terminated and info["failure"] and info["reward_failure"] == -10.0
-    assert info["reward_budget"] == pytest.approx(-10.0 * 0.005)
+    assert info["reward_budget"] == pytest.approx(-20.0 * 0.005)
 
 
 def test_observing_the_budget_appends_it_and_changes_nothing_else():

@@ -42,11 +42,14 @@ class RewardConfig:
     """Once, when the episode ends in failure (force limit, divergence, tip lost). Without it
     ending an episode early is a way out of the time and force costs: PPO trained without it
     learned to fail within ~1.6 s (training/README.md)."""
-    budget: float = 10.0
-    """Per agent step, times the relative excess ``(peak − F_max) / F_max`` of the step's peak
-    measured tip force over the force budget F_max (``PegInHoleConfig.force_budget_n``; 0
-    without a budget): a step 10 % over the budget costs 1, ten times the ``force`` term's
-    slope at F_max = 100 N."""
+    budget: float = 20.0
+    """Times the growth, in the step, of the episode's peak measured tip force beyond the force
+    budget F_max (``PegInHoleConfig.force_budget_n``), relative to F_max: an episode pays
+    ``budget × (peak − F_max) / F_max`` in all for its highest peak, at the steps that raise
+    it. Not per step: a cost that grows with the time spent in contact makes ending the
+    episode early cheaper than trying (``docs/learned/offdiag_budget``). An episode 10 %
+    over its budget pays 2, one at twice its budget 20 (twice the failure penalty); 0 without a
+    budget."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -135,11 +138,12 @@ class PegInHoleConfig:
     """Append the current K (21 upper-triangular entries, scaled) to the observation."""
     force_budget_n: float | None = None
     """Force budget F_max [N]: the peak measured tip force (over an agent step's ticks, impacts
-    included) the policy should stay under. A step's peak above it costs the ``budget`` reward
-    term and is counted in ``info["over_budget_steps"]``; with ``stop_over_budget`` it ends the
-    episode as a failure. None: no budget. Unlike ``max_force_n`` (the safety limit on the
-    step's mean force, which stays) it is a task condition: ``reset(options={"force_budget_n":
-    …})`` sets it for one episode, ``randomization.force_budget_range_n`` draws it."""
+    included) the policy should stay under. Raising the episode's peak above it costs the
+    ``budget`` reward term; a step whose peak is above it is counted in
+    ``info["over_budget_steps"]``, and with ``stop_over_budget`` ends the episode as a
+    failure. None: no budget. Unlike ``max_force_n`` (the safety limit on the step's mean
+    force, which stays) it is a task condition: ``reset(options={"force_budget_n": …})`` sets
+    it for one episode, ``randomization.force_budget_range_n`` draws it."""
     stop_over_budget: bool = False
     """End the episode as a failure when a step's peak force exceeds the budget (a real cell's
     protective stop), besides the ``budget`` reward term."""

@@ -20,8 +20,9 @@ last  (``observe_force_budget``) the force budget F_max    / 100 N
 Reward = Σ weight × term (:class:`~pih_gym.envs.config.RewardConfig`), each term in
 ``info["reward_<term>"]``: ``progress`` (privileged: decrease of lateral error + remaining
 depth to the success depth), ``success``, ``force`` (measured peak above a threshold), ``time``,
-``failure`` (once, when the episode ends in failure), ``budget`` (the relative excess of the
-step's measured peak over the force budget ``force_budget_n``, when there is one).
+``failure`` (once, when the episode ends in failure), ``budget`` (when there is a force budget
+``force_budget_n``: the growth of the episode's measured peak force beyond it, relative to it,
+so an episode pays once for its highest peak, not for the time spent near it).
 
 Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured
 force, averaged over the agent step, above ``max_force_n``; physics divergence —
@@ -240,6 +241,7 @@ class PegInHoleEnv(gym.Env):
         whether the physics blew up."""
         row = self.loop.index
         peak_force = float(stats.peak_force[row])
+        excess_before = self._budget_excess()
         mean_force = float(stats.mean_force[row])
         diverged = bool(stats.diverged[row])
         cfg = self.config
@@ -259,8 +261,7 @@ class PegInHoleEnv(gym.Env):
             "force": -w.force * max(0.0, peak_force - w.force_threshold_n),
             "time": -w.time,
             "failure": -w.failure * float(failure and not success),
-            "budget": -w.budget * (peak_force - self._budget) / self._budget if over_budget
-            else 0.0,
+            "budget": -w.budget * (self._budget_excess() - excess_before),
         }
         self._distance = distance
         self._succeeded = self._succeeded or success
@@ -313,6 +314,13 @@ class PegInHoleEnv(gym.Env):
         self._t0 = 0.0
         self._hole_offset = np.zeros(2)
         self._friction = self.config.scene.friction
+
+    def _budget_excess(self) -> float:
+        """The episode's peak measured force beyond the budget, relative to it (0 without a
+        budget or under it)."""
+        if self._budget is None:
+            return 0.0
+        return max(0.0, self._max_force - self._budget) / self._budget
 
     def _episode_force_budget(self, options: dict[str, Any],
                               rng: np.random.Generator) -> float | None:

@@ -1,17 +1,19 @@
 # Issue "Learned stiffness that beats the analytic design gently": PPO in the env's default
 # `offdiag` mode (15 actions), conditioned on a force budget, 3 seeds per peg.
 #
-# The budget: each training episode draws F_max uniformly in 100-300 N, the policy observes it
-# (observe_force_budget), and a step whose peak measured force exceeds it ends the episode as a
-# failure (stop_over_budget: a protective stop; the failure costs 10, the budget term
-# 10 x (peak - F_max) / F_max once). The budget replaces the per-step force cost (reward_force:
-# 0): any cost that grows with the time spent in contact makes giving up cheaper than trying.
-# Three first tries, each stopped (docs/learned/offdiag_budget/README.md): a per-step budget
-# cost without the stop learned to fail within 2 s; the YAML's exploration failed every
-# episode; the env's force term (0.01 per N over 30 N, per step: -60 for 10 s of sliding at
-# 60 N) taught the policy to push the peg 25 mm off the hole (a failure, -10).
-# The evaluation holds F_max at the nominal 150 N without the stop, so every policy's episodes
-# run to the end and their peaks are counted as the analytic design's are.
+# The budget: each training episode draws F_max uniformly in 100-300 N and the policy observes
+# it (observe_force_budget). The env's budget term charges the growth of the episode's peak
+# force beyond F_max: 20 x (peak - F_max) / F_max in all, once for the highest peak. No cost may
+# grow with the time spent in contact, or giving up (a failure, -10) wins: the env's per-step
+# force term is off (reward_force: 0). Four first tries, each stopped, showed it
+# (docs/learned/offdiag_budget/README.md):
+#   1. a per-step budget cost learned to fail within 2 s;
+#   2. the YAML's exploration failed every episode;
+#   3. the per-step force term (0.01 per N over 30 N: -60 for 10 s of sliding at 60 N) taught
+#      the policy to push the peg 25 mm off the hole;
+#   4. a protective stop at F_max (stop_over_budget) fell from 0.5 to 0.15 success in 300k
+#      steps, 9 of 12 probe episodes stopped at 190-500 N near the hole.
+# The evaluation holds F_max at the nominal 150 N (force_budget_range_n: null).
 #
 # Exploration starts small: random K with entries of std 0.3 of their ranges fail every
 # episode within 3-7 s (a k_xz of 300 N/m moves the tip 12 mm sideways under the 20 mm
@@ -33,7 +35,7 @@ algorithms:
 envs:
   - id: pih_gym/PegInHole-v0
     kwargs: &budget {force_budget_n: 150.0, force_budget_range_n: [100.0, 300.0],
-                     observe_force_budget: true, stop_over_budget: true, reward_force: 0.0}
+                     observe_force_budget: true, reward_force: 0.0}
   - id: pih_gym/PegInHole30-v0
     kwargs: *budget
 seeds: 3
@@ -45,5 +47,5 @@ training:
 evaluation:
   grid: paper                # {-5, 0, 5}^2 mm, the task's own 15 s
   trials: 1
-  env_kwargs: {force_budget_range_n: null, stop_over_budget: false}
+  env_kwargs: {force_budget_range_n: null}
   baselines: [analytic]
