@@ -16,6 +16,7 @@ TRIES = {
     "try_first": "per-step budget cost, no stop, YAML exploration",
     "try_second": "protective stop, YAML exploration (gSDE log_std -2)",
     "try_third": "stop, small exploration (log_std -4, ortho_init), env force term",
+    "try_fourth": "stop, small exploration, no force term",
 }
 WINDOW = 100
 AGENT_STEP_S = 0.05
