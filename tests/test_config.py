@@ -234,7 +234,7 @@ def _override_each_leaf():
 
 def test_the_tree_has_the_fields_this_test_knows():
     leaves = _leaves(_default())
-    assert len(leaves) == 70
+    assert len(leaves) == 71
     assert ("controller", "joint", "filter_cutoff_hz") in leaves  # two levels down
     assert set(CHANGED_VALUE) <= set(leaves)
 

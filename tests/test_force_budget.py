@@ -17,7 +17,7 @@ def _stats(peak: float, mean: float = 5.0) -> TickStats:
 
 
 @pytest.mark.parametrize("peak, term, over", [(60.0, 0.0, 0), (120.0, 0.0, 0),
-                                               (132.0, -2.0, 1), (240.0, -20.0, 1)])
+                                               (132.0, -2.0, 1), (216.0, -16.0, 1)])
 def test_the_budget_term_is_zero_up_to_f_max_and_the_relative_excess_beyond(peak, term, over):
     """The first step after a reset: the episode's peak is the step's."""
     env = PegInHoleEnv(force_budget_n=120.0, **SHORT)
@@ -37,6 +37,16 @@ def test_an_episode_pays_once_for_its_highest_peak_not_for_each_step_near_it():
              for peak in (132.0, 132.0, 100.0, 144.0, 138.0)]
     assert terms == pytest.approx([-2.0, 0.0, 0.0, -2.0, 0.0])  # 20 x (144 - 120) / 120 in all
     assert env.finish_step(_stats(60.0))[4]["over_budget_steps"] == 4
+
+
+def test_the_budget_term_is_capped_per_episode():
+    env = PegInHoleEnv(force_budget_n=100.0, reward_budget_excess_cap=0.5, **SHORT)
+    env.reset(seed=0)
+    terms = [env.finish_step(_stats(peak))[4]["reward_budget"] for peak in (120.0, 400.0, 900.0)]
+    assert terms == pytest.approx([-4.0, -6.0, 0.0])  # 20 x 0.5 in all: the cap
+    default = PegInHoleEnv(force_budget_n=100.0, **SHORT)
+    default.reset(seed=0)
+    assert default.finish_step(_stats(5000.0))[4]["reward_budget"] == pytest.approx(-20.0)
 
 
 def test_without_a_budget_the_term_is_zero_and_the_info_says_none():

@@ -44,12 +44,16 @@ class RewardConfig:
     learned to fail within ~1.6 s (training/README.md)."""
     budget: float = 20.0
     """Times the growth, in the step, of the episode's peak measured tip force beyond the force
-    budget F_max (``PegInHoleConfig.force_budget_n``), relative to F_max: an episode pays
-    ``budget × (peak − F_max) / F_max`` in all for its highest peak, at the steps that raise
-    it. Not per step: a cost that grows with the time spent in contact makes ending the
-    episode early cheaper than trying (``docs/learned/offdiag_budget``). An episode 10 %
-    over its budget pays 2, one at twice its budget 20 (twice the failure penalty); 0 without a
-    budget."""
+    budget F_max (``PegInHoleConfig.force_budget_n``), relative to F_max and capped at
+    ``budget_excess_cap``: an episode pays ``budget × min(cap, (peak − F_max) / F_max)`` in all
+    for its highest peak, at the steps that raise it. Not per step, and bounded: a cost that
+    can grow with the time spent in contact, or with an impact the policy cannot foresee,
+    makes leaving the hole (a failure) cheaper than trying (``docs/learned/offdiag_budget``).
+    An episode 10 % over its budget pays 2; 0 without a budget."""
+    budget_excess_cap: float = 1.0
+    """The relative excess beyond which the budget term pays no more: at most
+    ``budget × cap`` per episode (20 at twice the budget). Keep it below ``failure``'s weight
+    over ``budget`` where leaving the hole must never pay."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -316,11 +316,12 @@ class PegInHoleEnv(gym.Env):
         self._friction = self.config.scene.friction
 
     def _budget_excess(self) -> float:
-        """The episode's peak measured force beyond the budget, relative to it (0 without a
-        budget or under it)."""
+        """The episode's peak measured force beyond the budget, relative to it and capped at
+        ``reward.budget_excess_cap`` (0 without a budget or under it)."""
         if self._budget is None:
             return 0.0
-        return max(0.0, self._max_force - self._budget) / self._budget
+        excess = max(0.0, self._max_force - self._budget) / self._budget
+        return min(excess, self.config.reward.budget_excess_cap)
 
     def _episode_force_budget(self, options: dict[str, Any],
                               rng: np.random.Generator) -> float | None:

@@ -3,16 +3,19 @@
 #
 # The budget: each training episode draws F_max uniformly in 100-300 N and the policy observes
 # it (observe_force_budget). The env's budget term charges the growth of the episode's peak
-# force beyond F_max: 20 x (peak - F_max) / F_max in all, once for the highest peak. No cost may
-# grow with the time spent in contact, or giving up (a failure, -10) wins: the env's per-step
-# force term is off (reward_force: 0). Four first tries, each stopped, showed it
-# (docs/learned/offdiag_budget/README.md):
+# force beyond F_max: 20 x min(1, (peak - F_max) / F_max) in all, once for the highest peak.
+# No cost may outgrow a failure, or leaving the hole wins: the per-step force term is off
+# (reward_force: 0), the budget term is capped at 20 per episode, and a failure costs 30
+# (reward_failure) against at most 20 + 3 (time) for staying. Five first tries, each stopped,
+# showed why (docs/learned/offdiag_budget/README.md):
 #   1. a per-step budget cost learned to fail within 2 s;
 #   2. the YAML's exploration failed every episode;
 #   3. the per-step force term (0.01 per N over 30 N: -60 for 10 s of sliding at 60 N) taught
 #      the policy to push the peg 25 mm off the hole;
 #   4. a protective stop at F_max (stop_over_budget) fell from 0.5 to 0.15 success in 300k
-#      steps, 9 of 12 probe episodes stopped at 190-500 N near the hole.
+#      steps, 9 of 12 probe episodes stopped at 190-500 N near the hole;
+#   5. an uncapped once-per-episode budget cost (impacts to 1.7 kN cost up to -210) fell to
+#      0.08 success in 150k steps, with 4 of 12 probe episodes leaving the hole.
 # The evaluation holds F_max at the nominal 150 N (force_budget_range_n: null).
 #
 # Exploration starts small: random K with entries of std 0.3 of their ranges fail every
@@ -35,7 +38,7 @@ algorithms:
 envs:
   - id: pih_gym/PegInHole-v0
     kwargs: &budget {force_budget_n: 150.0, force_budget_range_n: [100.0, 300.0],
-                     observe_force_budget: true, reward_force: 0.0}
+                     observe_force_budget: true, reward_force: 0.0, reward_failure: 30.0}
   - id: pih_gym/PegInHole30-v0
     kwargs: *budget
 seeds: 3
