@@ -17,6 +17,7 @@ TRIES = {
     "try_second": "protective stop, YAML exploration (gSDE log_std -2)",
     "try_third": "stop, small exploration (log_std -4, ortho_init), env force term",
     "try_fourth": "stop, small exploration, no force term",
+    "try_fifth": "no stop: the episode's peak excess once, uncapped",
 }
 WINDOW = 100
 AGENT_STEP_S = 0.05
