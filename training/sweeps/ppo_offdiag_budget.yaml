@@ -15,7 +15,11 @@
 #   4. a protective stop at F_max (stop_over_budget) fell from 0.5 to 0.15 success in 300k
 #      steps, 9 of 12 probe episodes stopped at 190-500 N near the hole;
 #   5. an uncapped once-per-episode budget cost (impacts to 1.7 kN cost up to -210) fell to
-#      0.08 success in 150k steps, with 4 of 12 probe episodes leaving the hole.
+#      0.08 success in 150k steps, with 4 of 12 probe episodes leaving the hole;
+#   6. this reward rose to 0.9 success at 80k steps and fell to 0.13 at 280k: with an action
+#      std of 0.02 (below) every PPO update moved the policy far (approx_kl 0.3-1.3, clip
+#      fraction 0.8 against PPO's usual 0.01-0.02 and 0.1-0.2). target_kl: 0.03 stops an
+#      update's epochs once the policy has moved that far.
 # The evaluation holds F_max at the nominal 150 N (force_budget_range_n: null).
 #
 # Exploration starts small: random K with entries of std 0.3 of their ranges fail every
@@ -31,6 +35,7 @@ name: ppo_offdiag_budget
 algorithms:
   ppo:
     hyperparams:
+      target_kl: 0.03
       policy_kwargs:
         log_std_init: -4.0
         ortho_init: true

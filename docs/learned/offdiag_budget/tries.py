@@ -18,6 +18,7 @@ TRIES = {
     "try_third": "stop, small exploration (log_std -4, ortho_init), env force term",
     "try_fourth": "stop, small exploration, no force term",
     "try_fifth": "no stop: the episode's peak excess once, uncapped",
+    "try_sixth": "capped at 20, failure 30 (PPO's updates too large)",
 }
 WINDOW = 100
 AGENT_STEP_S = 0.05
