@@ -21,8 +21,8 @@ Reward = Σ weight × term (:class:`~pih_gym.envs.config.RewardConfig`), each te
 ``info["reward_<term>"]``: ``progress`` (privileged: decrease of lateral error + remaining
 depth to the success depth), ``success``, ``force`` (measured peak above a threshold), ``time``,
 ``failure`` (once, when the episode ends in failure), ``budget`` (when there is a force budget
-``force_budget_n``: the growth of the episode's measured peak force beyond it, relative to it,
-so an episode pays once for its highest peak, not for the time spent near it).
+``force_budget_n``: the growth of the episode's measured peak force beyond it, relative to it
+and capped, so an episode pays once for its highest peak, not for the time spent near it).
 
 Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured
 force, averaged over the agent step, above ``max_force_n``; physics divergence —
