@@ -1,5 +1,6 @@
-"""The first tries of training/sweeps/ppo_offdiag_budget.yaml, each stopped early: rolling
-success and episode length of their training episodes against agent steps.
+"""The tries of training/sweeps/ppo_offdiag_budget.yaml (the first six stopped early, the
+seventh the sweep's first trial): rolling success and episode length of their training
+episodes against agent steps, with the analytic design's success on the training distribution.
 
     python docs/learned/offdiag_budget/tries.py   # writes tries.png beside this file
 """
@@ -19,14 +20,17 @@ TRIES = {
     "try_fourth": "stop, small exploration, no force term",
     "try_fifth": "no stop: the episode's peak excess once, uncapped",
     "try_sixth": "capped at 20, failure 30 (PPO's updates too large)",
+    "try_seventh": "the sweep's trial: the sixth with target_kl 0.03 (500k steps)",
 }
 WINDOW = 100
+ANALYTIC_TRAINING_SUCCESS = 0.80
+"""160 of 200 resets of the default env at 15 s (docs/training_throughput/time_to_analytic)."""
 AGENT_STEP_S = 0.05
 
 
 def main() -> Path:
     plt = pyplot()
-    fig, (ax_success, ax_length) = plt.subplots(1, 2, figsize=(11, 4.5), layout="constrained")
+    fig, (ax_success, ax_length) = plt.subplots(1, 2, figsize=(11, 5.5), layout="constrained")
     for name, label in TRIES.items():
         curves = load_curves(HERE / name)
         steps = curves.train_timesteps
@@ -35,6 +39,8 @@ def main() -> Path:
         ax_success.plot(steps[full], rolling_mean(curves.train_success, WINDOW)[full],
                         label=label)
         ax_length.plot(steps[full], rolling_mean(lengths, WINDOW)[full], label=label)
+    ax_success.axhline(ANALYTIC_TRAINING_SUCCESS, color="0.3", ls="--", lw=1,
+                       label="analytic on the training distribution")
     ax_success.set(xlabel="agent steps", ylabel=f"success, last {WINDOW} episodes",
                    ylim=(-0.03, 1.03), title="training success")
     ax_length.set(xlabel="agent steps", ylabel="episode length [s]", ylim=(0, 15.5),
@@ -42,7 +48,8 @@ def main() -> Path:
     for ax in (ax_success, ax_length):
         ax.grid(alpha=0.3)
         ax.xaxis.set_major_formatter(lambda value, _: f"{value / 1000:g}k")
-    ax_length.legend(fontsize=7, loc="upper right")
+    fig.legend(*ax_success.get_legend_handles_labels(), loc="outside lower center", ncol=3,
+               fontsize=7)
     path = HERE / "tries.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
