@@ -127,16 +127,18 @@ OFF_DIAGONAL_NAMES = tuple(f"k_{STIFFNESS_AXES[i]}_{STIFFNESS_AXES[j]}" for i, j
 k_xβ [N/rad]; ``k_y_rx`` its k_yα."""
 
 
-def run_episode(env: Any, policy: Any, offset_mm: tuple[float, float], seed: int,
+def run_episode(env: Any, policy: Any, offset_mm: tuple[float, float] | None, seed: int,
                 record: bool = False, on_step: StepHook | None = None,
                 ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
-    """One episode with the hole error ``offset_mm``; returns the result fields (those of
-    :class:`EpisodeResult` after ``trial``) and, with ``record``, the time series.
+    """One episode with the hole error ``offset_mm`` (None: the env's own draw, the training
+    distribution); returns the result fields (those of :class:`EpisodeResult` after
+    ``trial``) and, with ``record``, the time series.
     ``on_step(steps, obs, info, terminated, truncated)`` is called after the reset (steps 0)
     and after every agent step (e.g. :mod:`pih_gym.video` draws its frames there)."""
     unwrapped = env.unwrapped
-    offset_m = (1e-3 * offset_mm[0], 1e-3 * offset_mm[1])
-    obs, info = env.reset(seed=int(seed), options={"hole_offset": offset_m})
+    options = None if offset_mm is None else \
+        {"hole_offset": (1e-3 * offset_mm[0], 1e-3 * offset_mm[1])}
+    obs, info = env.reset(seed=int(seed), options=options)
     if on_step is not None:
         on_step(0, obs, info, False, False)
     samples = [_record(unwrapped, info)] if record else []

@@ -21,6 +21,7 @@ writes ``DIR/k_<dx>_<dy>mm.png``, ``DIR/summary.json`` and prints a table.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import textwrap
 from collections.abc import Sequence
@@ -118,41 +119,41 @@ def learned_stiffness(policy: str, peg_mm: int, grid: str = "paper", *, horizon_
     the evaluation's seed of that location, trial 0) and summarise its K; with ``out_dir``,
     one figure per episode."""
     from pih_gym.designs import analytic_stiffness
-    from pih_gym.evaluation.episode import make_env, run_episode
-    from pih_gym.evaluation.grid import episode_seed, grid_locations, policy_label
-    from pih_gym.evaluation.running import with_horizon
-    from pih_gym.policies import load_policy
+    from pih_gym.envs.registry import env_config, env_id_for_peg
+    from pih_gym.evaluation.grid import episode_tasks, grid_locations, policy_label
+    from pih_gym.evaluation.running import EpisodeRunner, with_horizon
+    from pih_gym.policies import policy_env_kwargs
 
-    env = make_env(policy, peg_mm, with_horizon(env_kwargs, horizon_s))
+    env_kwargs = with_horizon(env_kwargs, horizon_s)
+    config = env_config(env_id_for_peg(peg_mm), {**policy_env_kwargs(policy), **env_kwargs})
+    analytic = analytic_stiffness(config)
+    scales = config.action.entry_scales()
+    tasks = [dataclasses.replace(task, record=True)  # the evaluation's seeds, trial 0
+             for task in episode_tasks([policy], [peg_mm], grid_locations(grid), 1, seed, None)
+             if task.offset_mm != (0.0, 0.0)]
+    runner = EpisodeRunner(env_kwargs)
+    out = []
     try:
-        agent = load_policy(policy, env)
-        config = env.unwrapped.config
-        analytic = analytic_stiffness(config)
-        scales = config.action.entry_scales()
-        out = []
-        for index, offset in enumerate(grid_locations(grid)):
-            if offset == (0.0, 0.0):
-                continue
-            episode_seed_ = episode_seed(seed, index, 0)  # as the evaluation's trial 0
-            fields, trace = run_episode(env, agent, offset, episode_seed_, record=True)
-            summary = stiffness_summary(trace, analytic, scales)
+        for task in tasks:
+            result = runner.run(task)
+            trace = result.trace
             out.append(EpisodeStiffness(
-                offset_mm=(float(offset[0]), float(offset[1])), seed=episode_seed_,
-                success=fields["success"], insertion_time_s=fields["insertion_time_s"],
-                max_force_n=fields["max_force_n"], **summary,
+                offset_mm=task.offset_mm, seed=task.seed, success=result.success,
+                insertion_time_s=result.insertion_time_s, max_force_n=result.max_force_n,
+                **stiffness_summary(trace, analytic, scales),
                 mean_paper_entries=tuple(float(trace[n][1:].mean()) for n in PAPER_ENTRIES),
                 analytic_paper_entries=(float(analytic[0, 4]), float(analytic[1, 3]))))
             if out_dir is not None:
-                outcome = f"inserted at {fields['insertion_time_s']:.1f} s" if \
-                    fields["success"] else fields["outcome"]
+                dx, dy = task.offset_mm
+                outcome = f"inserted at {result.insertion_time_s:.1f} s" if result.success \
+                    else result.outcome
                 plot_stiffness_episode(
-                    trace, analytic, Path(out_dir) / f"k_{offset[0]:+g}_{offset[1]:+g}mm.png",
-                    f"{policy_label(policy)}, {peg_mm} mm peg, hole error "
-                    f"({offset[0]:+g}, {offset[1]:+g}) mm: {outcome}, peak "
-                    f"{fields['max_force_n']:.0f} N")
-        return out
+                    trace, analytic, Path(out_dir) / f"k_{dx:+g}_{dy:+g}mm.png",
+                    f"{policy_label(policy)}, {peg_mm} mm peg, hole error ({dx:+g}, {dy:+g}) "
+                    f"mm: {outcome}, peak {result.max_force_n:.0f} N")
     finally:
-        env.close()
+        runner.close()
+    return out
 
 
 def summary_markdown(policy: str, peg_mm: int, rows: Sequence[EpisodeStiffness]) -> str:

@@ -321,10 +321,9 @@ def interface_keys(env_id: str) -> frozenset[str]:
     """Env keywords that define a policy's interface (action mode and ranges, observation
     flags, agent rate): a trained model brings its own (``env_kwargs.json``), a baseline its
     action mode."""
-    from pih_gym.training.config import policy_env_kwargs
+    from pih_gym.training.config import OPTIONAL_INTERFACE_KEYS, policy_env_kwargs
 
-    # observe_force_budget is in a model's interface only when set (it needs a budget)
-    return frozenset(policy_env_kwargs(env_id, {})) | {"observe_force_budget"}
+    return frozenset(policy_env_kwargs(env_id, {})) | set(OPTIONAL_INTERFACE_KEYS)
 
 
 def evaluation_env_kwargs(trial: TrialSpec) -> dict[str, Any]:

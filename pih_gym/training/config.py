@@ -61,6 +61,8 @@ neither the paper's {-5, 0, 5}² grid nor the dense 11 × 11 grid over ±8 mm; e
 both orientations (the arm reaches along x, so x and y errors are not symmetric)."""
 
 INTERFACE_TOP_KEYS = ("control_steps_per_action", "observe_velocity", "observe_stiffness")
+OPTIONAL_INTERFACE_KEYS = ("observe_force_budget",)
+"""Interface flags written only when set (so models saved before them match as before)."""
 CONDITION_KEYS = ("force_budget_n",)
 """Env keywords that ``env_kwargs.json`` carries for a conditioned policy beside its interface:
 the nominal force budget of a policy that observes it, the default of an evaluation, which may
@@ -284,8 +286,10 @@ def policy_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, A
     kwargs.update(action)
     for key in INTERFACE_TOP_KEYS:
         kwargs[key] = getattr(config, key)
-    if config.observe_force_budget:  # only then: models saved before the flag match as before
-        kwargs["observe_force_budget"] = True
+    for key in OPTIONAL_INTERFACE_KEYS:
+        if getattr(config, key):
+            kwargs[key] = True
+    if config.observe_force_budget:  # the nominal budget: an evaluation's default
         kwargs["force_budget_n"] = config.force_budget_n
     return _plain(kwargs)
 

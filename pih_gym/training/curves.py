@@ -47,20 +47,14 @@ def _start_timesteps(run_dir: Path) -> list[int]:
     return [int(i.get("start_timesteps", 0)) for i in invocations] or [0]
 
 
-def _monitor_start(path: Path) -> float:
-    """The ``t_start`` (Unix time [s]) of a Monitor file's header line."""
+def _read_monitor(path: Path) -> tuple[float, list[tuple[float, float, int, bool]]]:
+    """A Monitor file's ``t_start`` (Unix time [s]) and the (end time [s, absolute], return,
+    length, success) of each of its episodes."""
     with path.open() as handle:
         first = handle.readline()
-    if not first.startswith("#"):
-        raise ValueError(f"{path} is not an SB3 Monitor file (no '#{{...}}' header line)")
-    return float(json.loads(first[1:])["t_start"])
-
-
-def _read_monitor(path: Path) -> list[tuple[float, float, int, bool]]:
-    """(end time [s, absolute], return, length, success) of each episode in a Monitor file."""
-    t_start = _monitor_start(path)
-    with path.open() as handle:
-        handle.readline()
+        if not first.startswith("#"):
+            raise ValueError(f"{path} is not an SB3 Monitor file (no '#{{...}}' header line)")
+        t_start = float(json.loads(first[1:])["t_start"])
         rows = []
         for row in csv.DictReader(handle):
             try:
@@ -68,7 +62,7 @@ def _read_monitor(path: Path) -> list[tuple[float, float, int, bool]]:
                 rows.append((t_start + float(row["t"]), float(row["r"]), int(row["l"]), success))
             except (KeyError, TypeError, ValueError):  # a line cut short by a kill
                 continue
-    return rows
+    return t_start, rows
 
 
 def load_curves(run_dir: str | Path) -> RunCurves:
@@ -81,11 +75,12 @@ def load_curves(run_dir: str | Path) -> RunCurves:
     steps, returns, successes, walls = [], [], [], []
     elapsed = 0.0  # wall seconds of the earlier invocations
     for k, start in enumerate(starts, start=1):
-        files = sorted((run_dir / "logs" / f"run_{k}").glob("train_*.monitor.csv"))
-        episodes = sorted(row for path in files for row in _read_monitor(path))
+        monitors = [_read_monitor(path) for path in
+                    sorted((run_dir / "logs" / f"run_{k}").glob("train_*.monitor.csv"))]
+        episodes = sorted(row for _, rows in monitors for row in rows)
         if not episodes:
             continue
-        t_start = min(_monitor_start(path) for path in files)
+        t_start = min(start for start, _ in monitors)
         wall = np.array([e[0] for e in episodes]) - t_start + elapsed
         elapsed = float(wall[-1])
         walls.append(wall)

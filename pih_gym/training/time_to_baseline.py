@@ -42,13 +42,10 @@ class _BaselineEpisodes:
         self.policy = load_policy(policy, self.env)
 
     def run(self, seed: int) -> tuple[int, bool, float]:
-        obs, _ = self.env.reset(seed=seed)
-        done, info = False, {}
-        while not done:
-            action, _ = self.policy.predict(obs, deterministic=True)
-            obs, _, terminated, truncated, info = self.env.step(action)
-            done = terminated or truncated
-        return seed, bool(info["is_success"]), float(info["max_force_n"])
+        from pih_gym.evaluation.episode import run_episode
+
+        fields, _ = run_episode(self.env, self.policy, None, seed)  # the env's own hole error
+        return seed, fields["success"], fields["max_force_n"]
 
 
 def baseline_training_success(policy: str, env_id: str, env_kwargs: Mapping[str, Any] | None,
