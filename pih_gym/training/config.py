@@ -35,11 +35,15 @@ import yaml
 from pih_gym.config import lists_to_tuples, parse_assignments
 from pih_gym.envs.registry import ENV_IDS, env_config
 from pih_gym.training.envs import LAYOUTS
+from pih_gym.training.warm_start import INITIAL_MEAN_KEY, design_action
 from pih_gym.validation import integer_at_least, is_number
 
 ALGOS = ("ppo", "sac")
 ZOO_KEYS = ("policy", "n_timesteps", "n_envs", "normalize")
-"""Keys of a hyperparameter section that are not constructor keywords of the algorithm."""
+"""Zoo keys of a hyperparameter section that are not constructor keywords of the algorithm."""
+PIH_KEYS = (INITIAL_MEAN_KEY,)
+"""pih_gym's own keys of a section, not constructor keywords either
+(:mod:`pih_gym.training.warm_start`)."""
 UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "callback", "frame_stack", "vec_env_wrapper",
                         "normalize_kwargs", "eval_env_wrapper")
 """Zoo keys that name Python objects to import or evaluate; refused here."""
@@ -142,7 +146,7 @@ def validate_hyperparams(algo: str, hp: Mapping[str, Any], source: str = "hyperp
                          ) -> None:
     """Raise ``ValueError`` naming the key for anything the run cannot use as given."""
     params = _algo_parameters(algo)
-    allowed = (set(params) - set(NOT_HYPERPARAMETERS)) | set(ZOO_KEYS)
+    allowed = (set(params) - set(NOT_HYPERPARAMETERS)) | set(ZOO_KEYS) | set(PIH_KEYS)
     unsupported = sorted(set(hp) & set(UNSUPPORTED_ZOO_KEYS))
     if unsupported:
         raise ValueError(f"{source}: {', '.join(unsupported)} not supported (they name Python "
@@ -179,6 +183,10 @@ def validate_hyperparams(algo: str, hp: Mapping[str, Any], source: str = "hyperp
         if not ok:
             raise ValueError(f"{source}: train_freq must be an integer or [n, 'step'|'episode'], "
                              f"got {freq!r}")
+    initial = hp.get(INITIAL_MEAN_KEY)
+    if initial is not None and not isinstance(initial, str):
+        raise ValueError(f"{source}: {INITIAL_MEAN_KEY} must be a baseline name such as "
+                         f"'analytic' or null, got {initial!r}")
     _validate_policy_kwargs(algo, hp.get("policy_kwargs"), source)
 
 
@@ -238,7 +246,7 @@ def algo_kwargs(algo: str, hp: Mapping[str, Any]) -> dict[str, Any]:
     """Constructor keywords of the SB3 algorithm from a validated section (``policy`` included;
     schedules, activation functions and ``train_freq`` turned into their SB3 objects)."""
     validate_hyperparams(algo, hp)
-    kwargs = {k: copy.deepcopy(v) for k, v in hp.items() if k not in ZOO_KEYS}
+    kwargs = {k: copy.deepcopy(v) for k, v in hp.items() if k not in ZOO_KEYS + PIH_KEYS}
     kwargs["policy"] = hp.get("policy", "MlpPolicy")
     for key in SCHEDULE_KEYS:
         value = kwargs.get(key)
@@ -388,6 +396,12 @@ class TrainConfig:
                              f"evenly among eval_n_envs={self.eval_n_envs} envs")
         validate_hyperparams(self.algo, self.hyperparams, source="hyperparams")
         env_config(self.env_id, self.env_kwargs)  # unknown or invalid env keywords raise here
+        self.initial_action()  # a design the action mode cannot express raises here
+
+    def initial_action(self) -> Any:
+        """The action a new policy's mean starts at (``hyperparams.initial_mean``), or None."""
+        design = self.hyperparams.get(INITIAL_MEAN_KEY)
+        return None if design is None else design_action(design, self.env_id, self.env_kwargs)
 
     # ---------------------------------------------------------------- derived
     @property

@@ -57,6 +57,7 @@ from pih_gym.training.config import (
     policy_env_kwargs,
     policy_interface,
 )
+from pih_gym.training.warm_start import set_initial_mean
 
 CONFIG_FILE = "config.yml"
 COMMAND_FILE = "command.json"
@@ -312,8 +313,12 @@ def _model(config: TrainConfig, venv: Any, checkpoint: Checkpoint | None, seed: 
         norm = normalize_kwargs(config.algo, config.hyperparams)
         if norm is not None:
             venv = VecNormalize(venv, **norm)
-        return cls(env=venv, seed=seed, device="cpu", verbose=0,
-                   **algo_kwargs(config.algo, config.hyperparams))
+        model = cls(env=venv, seed=seed, device="cpu", verbose=0,
+                    **algo_kwargs(config.algo, config.hyperparams))
+        initial = config.initial_action()
+        if initial is not None:
+            set_initial_mean(model, initial)
+        return model
     if checkpoint.vecnormalize_path is not None:
         venv = VecNormalize.load(str(checkpoint.vecnormalize_path), venv)
         venv.training = True

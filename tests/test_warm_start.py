@@ -1,0 +1,84 @@
+"""``initial_mean``: a new policy's mean action starts at a baseline design's."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from pih_gym.designs import analytic_stiffness
+from pih_gym.envs.registry import env_config
+from pih_gym.policies import baseline_policy
+from pih_gym.training.config import algo_kwargs, resolve_config
+from pih_gym.training.run import _model
+
+V0, V30 = "pih_gym/PegInHole-v0", "pih_gym/PegInHole30-v0"
+SMALL = {"policy_kwargs": {"net_arch": [32, 32]}}
+
+
+def new_model(algo: str, env_id: str, env_kwargs=None, **overrides):
+    config = resolve_config(algo, env_id, overrides={**SMALL, **overrides}, n_envs=1,
+                            env_kwargs=env_kwargs or {})
+    venv = DummyVecEnv([lambda: gym.make(env_id, **config.env_kwargs)])
+    return config, _model(config, venv, None, seed=0), venv
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+@pytest.mark.parametrize("env_id", [V0, V30])
+def test_the_mean_action_is_the_design_for_any_observation(algo, env_id):
+    config, model, venv = new_model(algo, env_id, initial_mean="analytic")
+    design = baseline_policy("analytic", env_config(env_id, {})).action
+    # the analytic design's two cross terms, ∓k in offdiag's 15 entries, nothing else
+    k = analytic_stiffness(env_config(env_id, {}))
+    assert np.count_nonzero(design) == 2 and abs(k[0, 4]) > 1000
+    np.testing.assert_allclose(config.initial_action(), design)
+    observations = np.random.default_rng(1).normal(
+        scale=3.0, size=(20, *venv.observation_space.shape)).astype(np.float32)
+    actions, _ = model.predict(observations, deterministic=True)
+    np.testing.assert_allclose(actions, np.tile(design, (20, 1)), atol=1e-6)
+    # without the key the mean is SB3's own: not the design
+    _, plain, _ = new_model(algo, env_id)
+    assert np.abs(plain.predict(observations, deterministic=True)[0] - design).max() > 1e-3
+
+
+def test_a_warm_started_policy_moves_the_peg_as_the_design_does():
+    env_kwargs = {"max_episode_s": 2.0}  # 40 steps
+    _, model, _ = new_model("ppo", V0, env_kwargs=env_kwargs, initial_mean="analytic")
+    design = gym.make(V0, **env_kwargs)
+    design_policy = baseline_policy("analytic", design.unwrapped.config)
+    learner = gym.make(V0, **env_kwargs)
+    obs_d, _ = design.reset(seed=5, options={"hole_offset": (0.004, -0.003)})
+    obs_l, _ = learner.reset(seed=5, options={"hole_offset": (0.004, -0.003)})
+    start = obs_d.copy()
+    for _ in range(40):
+        obs_d, _, end_d, cut_d, _ = design.step(design_policy.predict(obs_d)[0])
+        obs_l, _, end_l, cut_l, _ = learner.step(model.predict(obs_l, deterministic=True)[0])
+        np.testing.assert_allclose(obs_l, obs_d, atol=1e-5)
+        assert (end_l, cut_l) == (end_d, cut_d)
+        if end_d or cut_d:
+            break
+    assert np.abs(obs_d - start).max() > 0.01  # the episode did move the peg
+
+
+def test_paper_mode_starts_at_its_two_cross_terms():
+    config, model, venv = new_model("ppo", V0, env_kwargs={"action_mode": "paper"},
+                                    initial_mean="analytic")
+    assert config.initial_action().shape == (2,)
+    actions, _ = model.predict(np.zeros((1, *venv.observation_space.shape), np.float32),
+                               deterministic=True)
+    np.testing.assert_allclose(actions[0], config.initial_action(), atol=1e-6)
+
+
+def test_bad_initial_means_are_refused_by_name():
+    with pytest.raises(ValueError, match=r"initial_mean='symmetric'.*cannot be expressed"):
+        resolve_config("ppo", V0, overrides={"initial_mean": "symmetric"})
+    with pytest.raises(ValueError, match=r"initial_mean='nope'.*unknown baseline"):
+        resolve_config("ppo", V0, overrides={"initial_mean": "nope"})
+    with pytest.raises(ValueError, match=r"initial_mean must be a baseline name.*3"):
+        resolve_config("sac", V0, overrides={"initial_mean": 3})
+
+
+def test_the_key_is_not_passed_to_sb3():
+    config = resolve_config("sac", V0, overrides={"initial_mean": "analytic"})
+    assert "initial_mean" not in algo_kwargs("sac", config.hyperparams)
