@@ -82,3 +82,72 @@ def test_bad_initial_means_are_refused_by_name():
 def test_the_key_is_not_passed_to_sb3():
     config = resolve_config("sac", V0, overrides={"initial_mean": "analytic"})
     assert "initial_mean" not in algo_kwargs("sac", config.hyperparams)
+
+
+def test_sac_initial_log_std_sets_its_gaussian_for_any_observation():
+    import torch
+
+    _, model, venv = new_model("sac", V0, initial_mean="analytic", initial_log_std=-4.0)
+    observations = torch.as_tensor(np.random.default_rng(2).normal(
+        scale=3.0, size=(50, *venv.observation_space.shape)).astype(np.float32))
+    with torch.no_grad():
+        _, log_std, _ = model.actor.get_action_dist_params(observations)
+    np.testing.assert_allclose(log_std.numpy(), -4.0)
+    design = baseline_policy("analytic", env_config(V0, {})).action
+    actions, _ = model.predict(observations.numpy(), deterministic=False)
+    deviation = np.abs(actions - design)
+    assert 0 < deviation.max() < 0.1  # std e^-4 = 0.018 before the tanh
+    _, plain, _ = new_model("sac", V0, initial_mean="analytic")  # SB3's own std: ~0.6
+    wide = np.abs(plain.predict(observations.numpy(), deterministic=False)[0] - design)
+    assert wide.max() > 0.5
+
+
+def test_initial_log_std_is_refused_where_it_does_not_apply():
+    with pytest.raises(ValueError, match=r"initial_log_std is for SAC without gSDE.*'ppo'"):
+        resolve_config("ppo", V0, overrides={"initial_log_std": -4.0})
+    with pytest.raises(ValueError, match=r"initial_log_std is for SAC without gSDE.*use_sde True"):
+        resolve_config("sac", V0, overrides={"initial_log_std": -4.0, "use_sde": True})
+    with pytest.raises(ValueError, match=r"initial_log_std must be a finite number.*'low'"):
+        resolve_config("sac", V0, overrides={"initial_log_std": "low"})
+
+
+@pytest.mark.parametrize("warmup", [1000, 0])
+def test_sac_actor_warmup_freezes_the_actor_while_the_critics_learn(tmp_path, warmup):
+    import torch
+    from stable_baselines3 import SAC
+
+    from pih_gym.training.run import train
+
+    hp = {"buffer_size": 1000, "learning_starts": 8, "batch_size": 16, "train_freq": 1,
+          "gradient_steps": 1, "initial_mean": "analytic", "initial_log_std": -4.0,
+          "actor_warmup_steps": warmup, **SMALL}
+    config = resolve_config("sac", V0, overrides=hp, n_envs=1, total_timesteps=64,
+                            env_kwargs={"max_episode_s": 0.5}, layout="subproc", eval_freq=0,
+                            checkpoint_freq=64)
+    train(config, tmp_path / "run", argv=["test"], progress_bar=False, verbose=0)
+    model = SAC.load(str(tmp_path / "run" / "model.zip"), device="cpu")
+    fresh = _model(config, DummyVecEnv([lambda: gym.make(V0, max_episode_s=0.5)]), None, 0)
+
+    def same(a, b) -> bool:
+        return all(torch.equal(x, y) for x, y in zip(a.parameters(), b.parameters(), strict=True))
+
+    assert model.num_timesteps == 64
+    assert not same(model.critic, fresh.critic)  # the critics learned in both runs
+    assert all(p.requires_grad for p in model.actor.parameters())  # trainable once saved
+    design = baseline_policy("analytic", env_config(V0, {})).action
+    if warmup:  # 64 steps < 1000: the actor is the warm start, bit for bit
+        assert same(model.actor, fresh.actor)
+        assert torch.count_nonzero(model.actor.mu.weight) == 0
+        np.testing.assert_allclose(np.tanh(model.actor.mu.bias.detach().numpy()), design,
+                                   atol=1e-6)
+        np.testing.assert_array_equal(model.actor.log_std.bias.detach().numpy(), -4.0)
+    else:  # 56 updates moved it
+        assert not same(model.actor, fresh.actor)
+        assert torch.count_nonzero(model.actor.mu.weight) > 0
+
+
+def test_actor_warmup_is_refused_by_name_where_it_does_not_apply():
+    with pytest.raises(ValueError, match=r"actor_warmup_steps is for SAC.*'ppo'"):
+        resolve_config("ppo", V0, overrides={"actor_warmup_steps": 1000})
+    with pytest.raises(ValueError, match=r"actor_warmup_steps must be an integer >= 0.*-5"):
+        resolve_config("sac", V0, overrides={"actor_warmup_steps": -5})

@@ -136,3 +136,39 @@ class HeldOutEvalCallback(EvalCallback):
             durable_replace(tmp, self.evaluations_path)
         self.elapsed_s += time.perf_counter() - start
         return result
+
+
+class ActorWarmupCallback(BaseCallback):
+    """SAC's actor frozen until ``num_timesteps`` reaches ``until_step``; the critics (and the
+    entropy coefficient) learn from the start.
+
+    A policy started at a design (``initial_mean``) is moved by the critics' action gradient
+    from its first update on; a fresh critic's gradient is noise, and in ``offdiag`` the mean
+    then strays from the design within ~30 agent steps per env, failing nearly every episode.
+    The warm-up lets the critics first learn the values around the design
+    (``hyperparams.actor_warmup_steps``). Freezing sets ``requires_grad`` off, so the actor's
+    loss still flows through the critics but its Adam step has no gradient to apply.
+    """
+
+    def __init__(self, until_step: int, verbose: int = 0) -> None:
+        super().__init__(verbose)
+        self.until_step = int(until_step)
+        self.frozen = False
+
+    def _set_frozen(self, frozen: bool) -> None:
+        for parameter in self.model.actor.parameters():
+            parameter.requires_grad_(not frozen)
+        self.frozen = frozen
+
+    def _on_training_start(self) -> None:
+        if self.model.num_timesteps < self.until_step:
+            self._set_frozen(True)
+
+    def _on_step(self) -> bool:
+        if self.frozen and self.model.num_timesteps >= self.until_step:
+            self._set_frozen(False)
+        return True
+
+    def _on_training_end(self) -> None:
+        if self.frozen:  # a saved model's actor is trainable again
+            self._set_frozen(False)

@@ -35,13 +35,20 @@ import yaml
 from pih_gym.config import lists_to_tuples, parse_assignments
 from pih_gym.envs.registry import ENV_IDS, env_config
 from pih_gym.training.envs import LAYOUTS
-from pih_gym.training.warm_start import INITIAL_MEAN_KEY, design_action
+from pih_gym.training.warm_start import (
+    ACTOR_WARMUP_KEY,
+    INITIAL_LOG_STD_KEY,
+    INITIAL_MEAN_KEY,
+    check_actor_warmup,
+    check_initial_log_std,
+    design_action,
+)
 from pih_gym.validation import integer_at_least, is_number
 
 ALGOS = ("ppo", "sac")
 ZOO_KEYS = ("policy", "n_timesteps", "n_envs", "normalize")
 """Zoo keys of a hyperparameter section that are not constructor keywords of the algorithm."""
-PIH_KEYS = (INITIAL_MEAN_KEY,)
+PIH_KEYS = (INITIAL_MEAN_KEY, INITIAL_LOG_STD_KEY, ACTOR_WARMUP_KEY)
 """pih_gym's own keys of a section, not constructor keywords either
 (:mod:`pih_gym.training.warm_start`)."""
 UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "callback", "frame_stack", "vec_env_wrapper",
@@ -187,6 +194,8 @@ def validate_hyperparams(algo: str, hp: Mapping[str, Any], source: str = "hyperp
     if initial is not None and not isinstance(initial, str):
         raise ValueError(f"{source}: {INITIAL_MEAN_KEY} must be a baseline name such as "
                          f"'analytic' or null, got {initial!r}")
+    check_initial_log_std(algo, hp, source)
+    check_actor_warmup(algo, hp, source)
     _validate_policy_kwargs(algo, hp.get("policy_kwargs"), source)
 
 

@@ -57,7 +57,12 @@ from pih_gym.training.config import (
     policy_env_kwargs,
     policy_interface,
 )
-from pih_gym.training.warm_start import set_initial_mean
+from pih_gym.training.warm_start import (
+    ACTOR_WARMUP_KEY,
+    INITIAL_LOG_STD_KEY,
+    set_initial_log_std,
+    set_initial_mean,
+)
 
 CONFIG_FILE = "config.yml"
 COMMAND_FILE = "command.json"
@@ -148,6 +153,7 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
     from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
     from pih_gym.training.callbacks import (
+        ActorWarmupCallback,
         AtomicCheckpointCallback,
         HeldOutEvalCallback,
         PublishBestCallback,
@@ -230,6 +236,8 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
                                                env_kwargs=interface_kwargs,
                                                replay_buffer=off_policy)
         callbacks: list[Any] = [checkpoints]
+        if config.hyperparams.get(ACTOR_WARMUP_KEY):
+            callbacks.append(ActorWarmupCallback(config.hyperparams[ACTOR_WARMUP_KEY]))
         evaluation = None
         if config.eval_freq > 0:
             eval_venv = _evaluation_env(config, seeds["eval_envs"][0])
@@ -318,6 +326,8 @@ def _model(config: TrainConfig, venv: Any, checkpoint: Checkpoint | None, seed: 
         initial = config.initial_action()
         if initial is not None:
             set_initial_mean(model, initial)
+        if config.hyperparams.get(INITIAL_LOG_STD_KEY) is not None:
+            set_initial_log_std(model, config.hyperparams[INITIAL_LOG_STD_KEY])
         return model
     if checkpoint.vecnormalize_path is not None:
         venv = VecNormalize.load(str(checkpoint.vecnormalize_path), venv)

@@ -11,7 +11,16 @@ which fails less often in ``offdiag`` (``docs/learned/offdiag_budget/``).
 - SAC (a tanh-squashed Gaussian): ``actor.mu``'s bias is ``atanh(action)``, the entries clipped
   to ±(1 − 1e-6) first so the bias stays finite.
 
-The layer's weights learn from the first update on (their gradient is the latent features times
+``initial_log_std: -4`` (SAC with its default Gaussian, not gSDE) does the same to the layer
+that gives SAC's log std: its weights zeroed, its bias the value, so the policy's std starts at
+``exp(value)`` (pre-tanh) for every observation. SB3's SAC has no such setting (its
+``log_std_init`` is gSDE's), and its default start, a std of ~0.6 per action, fails nearly every
+``offdiag`` episode. Under gSDE the noise is ``exp(log_std)`` times the norm of the ReLU
+features of the normalised observation, which is not bounded: with ``log_std_init`` −3 the
+first actions strayed 0.2 (median) to 0.5 (p95) from the design, and 98 % of the episodes
+failed (``docs/learned/offdiag_warm/``).
+
+The layers' weights learn from the first update on (their gradient is the latent features times
 the mean's gradient); the layers below them start learning one update later. A resumed run keeps
 its checkpoint's weights: the key only acts on a new model.
 """
@@ -26,6 +35,11 @@ import numpy as np
 INITIAL_MEAN_KEY = "initial_mean"
 """The hyperparameter that names the design the policy's mean starts at (``null``: SB3's own
 initialisation)."""
+ACTOR_WARMUP_KEY = "actor_warmup_steps"
+"""The hyperparameter that keeps SAC's actor frozen for that many agent steps while its critics
+learn (:class:`pih_gym.training.callbacks.ActorWarmupCallback`; 0 or null: none)."""
+INITIAL_LOG_STD_KEY = "initial_log_std"
+"""The hyperparameter that sets SAC's initial log std (``null``: SB3's own initialisation)."""
 _SQUASH_MARGIN = 1e-6
 
 
@@ -56,6 +70,43 @@ def _linear(module: Any) -> Any:
     if isinstance(module, nn.Sequential) and isinstance(module[0], nn.Linear):
         return module[0]
     raise TypeError(f"the action layer is {type(module).__name__}, not a Linear layer")
+
+
+def check_initial_log_std(algo: str, hp: Mapping[str, Any], source: str) -> None:
+    """Raise ``ValueError`` naming ``initial_log_std`` if ``hp`` cannot use it."""
+    value = hp.get(INITIAL_LOG_STD_KEY)
+    if value is None:
+        return
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise ValueError(f"{source}: {INITIAL_LOG_STD_KEY} must be a finite number (the log of "
+                         f"the initial std), got {value!r}")
+    if algo != "sac" or hp.get("use_sde", False):
+        raise ValueError(f"{source}: {INITIAL_LOG_STD_KEY} is for SAC without gSDE (got algo "
+                         f"{algo!r}, use_sde {hp.get('use_sde', False)!r}); PPO and gSDE set "
+                         f"theirs with policy_kwargs.log_std_init")
+
+
+def check_actor_warmup(algo: str, hp: Mapping[str, Any], source: str) -> None:
+    """Raise ``ValueError`` naming ``actor_warmup_steps`` if ``hp`` cannot use it."""
+    value = hp.get(ACTOR_WARMUP_KEY)
+    if value is None:
+        return
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ValueError(f"{source}: {ACTOR_WARMUP_KEY} must be an integer >= 0 (agent steps), "
+                         f"got {value!r}")
+    if algo != "sac":
+        raise ValueError(f"{source}: {ACTOR_WARMUP_KEY} is for SAC (its critics learn while the "
+                         f"actor waits), got algo {algo!r}")
+
+
+def set_initial_log_std(model: Any, value: float) -> None:
+    """Make SAC's (non-gSDE) policy std ``exp(value)`` for every observation."""
+    import torch
+
+    layer = _linear(model.policy.actor.log_std)
+    with torch.no_grad():
+        layer.weight.zero_()
+        layer.bias.fill_(float(value))
 
 
 def set_initial_mean(model: Any, action: np.ndarray) -> None:
