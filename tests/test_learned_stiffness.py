@@ -4,7 +4,11 @@ import numpy as np
 import pytest
 
 from pih_gym.evaluation.episode import OFF_DIAGONAL, OFF_DIAGONAL_NAMES
-from pih_gym.experiments.learned_stiffness import learned_stiffness, stiffness_summary
+from pih_gym.experiments.learned_stiffness import (
+    approach_drift,
+    learned_stiffness,
+    stiffness_summary,
+)
 
 
 def _trace(values: np.ndarray) -> dict[str, np.ndarray]:
@@ -50,3 +54,17 @@ def test_the_analytic_design_is_its_own_k_and_diagonal_zero_is_a_full_size_away(
     zero = learned_stiffness("diagonal-zero", 20, "paper", horizon_s=0.5)
     assert all(r.distance_to_analytic == pytest.approx(r.analytic_size) for r in zero)
     assert [r.seed for r in zero] == [r.seed for r in analytic]  # the same episodes
+
+
+def test_approach_drift_is_the_lateral_motion_before_the_first_contact():
+    t = np.arange(6)
+    trace = {"tip_z_mm": np.array([5.0, 3.0, 1.0, 0.05, -0.1, -0.2]),
+             "error_x_mm": 5.0 + 0.5 * t, "error_y_mm": -2.0 - 0.1 * t}
+    assert approach_drift(trace) == pytest.approx((1.5, -0.3))  # samples 0 → 3
+    trace["tip_z_mm"] = np.full(6, 2.0)  # never near the surface: to the end
+    assert approach_drift(trace) == pytest.approx((2.5, -0.5))
+
+
+def test_the_analytic_design_does_not_drift_before_contact():
+    rows = learned_stiffness("analytic", 20, "paper", horizon_s=2.0)  # contact at ~1.2 s
+    assert all(np.hypot(*r.approach_drift_mm) < 0.3 for r in rows)

@@ -33,6 +33,8 @@ import numpy as np
 
 from pih_gym.evaluation.episode import OFF_DIAGONAL, OFF_DIAGONAL_NAMES
 
+CONTACT_HEIGHT_MM = 0.1
+"""A tip this close to the surface height [mm] counts as touching it (approach drift)."""
 PAPER_ENTRIES = ("k_x_ry", "k_y_rx")
 """The paper's two designed cross terms, k_xβ and k_yα."""
 
@@ -52,6 +54,17 @@ class EpisodeStiffness:
     mean_paper_entries: tuple[float, float]
     """Time means of k_xβ and k_yα [N/rad]."""
     analytic_paper_entries: tuple[float, float]
+    approach_drift_mm: tuple[float, float] = (0.0, 0.0)
+    """Lateral tip motion (x, y) before the first contact [mm] (module docstring)."""
+
+
+def approach_drift(trace: dict[str, np.ndarray]) -> tuple[float, float]:
+    """The tip's (x, y) motion [mm] from the trace's start to its first sample within
+    :data:`CONTACT_HEIGHT_MM` of the surface (the end if it never got there)."""
+    near = np.flatnonzero(trace["tip_z_mm"] <= CONTACT_HEIGHT_MM)
+    end = int(near[0]) if near.size else len(trace["tip_z_mm"]) - 1
+    return (float(trace["error_x_mm"][end] - trace["error_x_mm"][0]),
+            float(trace["error_y_mm"][end] - trace["error_y_mm"][0]))
 
 
 def stiffness_summary(trace: dict[str, np.ndarray], analytic: np.ndarray,
@@ -142,7 +155,8 @@ def learned_stiffness(policy: str, peg_mm: int, grid: str = "paper", *, horizon_
                 insertion_time_s=result.insertion_time_s, max_force_n=result.max_force_n,
                 **stiffness_summary(trace, analytic, scales),
                 mean_paper_entries=tuple(float(trace[n][1:].mean()) for n in PAPER_ENTRIES),
-                analytic_paper_entries=(float(analytic[0, 4]), float(analytic[1, 3]))))
+                analytic_paper_entries=(float(analytic[0, 4]), float(analytic[1, 3])),
+                approach_drift_mm=approach_drift(trace)))
             if out_dir is not None:
                 dx, dy = task.offset_mm
                 outcome = f"inserted at {result.insertion_time_s:.1f} s" if result.success \
@@ -159,15 +173,17 @@ def learned_stiffness(policy: str, peg_mm: int, grid: str = "paper", *, horizon_
 def summary_markdown(policy: str, peg_mm: int, rows: Sequence[EpisodeStiffness]) -> str:
     lines = [f"{policy}, {peg_mm} mm peg: K against the analytic design (action-range units)",
              "", "| hole error [mm] | outcome | peak [N] | distance to analytic | switching | "
-             "analytic size | mean k_xβ, k_yα [N/rad] | analytic k_xβ, k_yα |",
-             "|---" * 8 + "|"]
+             "analytic size | mean k_xβ, k_yα [N/rad] | analytic k_xβ, k_yα | "
+             "approach drift x, y [mm] |",
+             "|---" * 9 + "|"]
     for r in rows:
         outcome = f"in at {r.insertion_time_s:.1f} s" if r.success else "no"
         lines.append(f"| ({r.offset_mm[0]:+g}, {r.offset_mm[1]:+g}) | {outcome} | "
                      f"{r.max_force_n:.0f} | {r.distance_to_analytic:.3f} | {r.switching:.3f} | "
                      f"{r.analytic_size:.3f} | {r.mean_paper_entries[0]:.0f}, "
                      f"{r.mean_paper_entries[1]:.0f} | {r.analytic_paper_entries[0]:.0f}, "
-                     f"{r.analytic_paper_entries[1]:.0f} |")
+                     f"{r.analytic_paper_entries[1]:.0f} | {r.approach_drift_mm[0]:+.1f}, "
+                     f"{r.approach_drift_mm[1]:+.1f} |")
     return "\n".join(lines)
 
 
