@@ -7,6 +7,7 @@ from pih_gym.evaluation.episode import OFF_DIAGONAL, OFF_DIAGONAL_NAMES
 from pih_gym.experiments.learned_stiffness import (
     approach_drift,
     learned_stiffness,
+    lift_after_touch,
     stiffness_summary,
 )
 
@@ -61,10 +62,16 @@ def test_approach_drift_is_the_lateral_motion_before_the_first_contact():
     trace = {"tip_z_mm": np.array([5.0, 3.0, 1.0, 0.05, -0.1, -0.2]),
              "error_x_mm": 5.0 + 0.5 * t, "error_y_mm": -2.0 - 0.1 * t}
     assert approach_drift(trace) == pytest.approx((1.5, -0.3))  # samples 0 → 3
-    trace["tip_z_mm"] = np.full(6, 2.0)  # never near the surface: to the end
+    assert lift_after_touch(trace) == 0.05  # stayed down after the touch at sample 3
+    trace["tip_z_mm"] = np.array([5.0, 0.0, 1.0, 4.0, 0.5, 0.0])  # touched, then hopped 4 mm
+    assert approach_drift(trace) == pytest.approx((0.5, -0.1))
+    assert lift_after_touch(trace) == 4.0
+    trace["tip_z_mm"] = np.full(6, 2.0)  # never near the surface: to the end, no lift
     assert approach_drift(trace) == pytest.approx((2.5, -0.5))
+    assert lift_after_touch(trace) == 0.0
 
 
-def test_the_analytic_design_does_not_drift_before_contact():
+def test_the_analytic_design_does_not_drift_before_contact_or_lift_after():
     rows = learned_stiffness("analytic", 20, "paper", horizon_s=2.0)  # contact at ~1.2 s
     assert all(np.hypot(*r.approach_drift_mm) < 0.3 for r in rows)
+    assert all(r.lift_mm < 1.5 for r in rows)  # ≤ ~1 mm: the face's centre as it tilts on the rim

@@ -56,15 +56,29 @@ class EpisodeStiffness:
     analytic_paper_entries: tuple[float, float]
     approach_drift_mm: tuple[float, float] = (0.0, 0.0)
     """Lateral tip motion (x, y) before the first contact [mm] (module docstring)."""
+    lift_mm: float = 0.0
+    """Greatest tip height above the surface after the first touch [mm] (module docstring)."""
+
+
+def _first_touch(trace: dict[str, np.ndarray]) -> int | None:
+    near = np.flatnonzero(trace["tip_z_mm"] <= CONTACT_HEIGHT_MM)
+    return int(near[0]) if near.size else None
 
 
 def approach_drift(trace: dict[str, np.ndarray]) -> tuple[float, float]:
     """The tip's (x, y) motion [mm] from the trace's start to its first sample within
     :data:`CONTACT_HEIGHT_MM` of the surface (the end if it never got there)."""
-    near = np.flatnonzero(trace["tip_z_mm"] <= CONTACT_HEIGHT_MM)
-    end = int(near[0]) if near.size else len(trace["tip_z_mm"]) - 1
+    touch = _first_touch(trace)
+    end = len(trace["tip_z_mm"]) - 1 if touch is None else touch
     return (float(trace["error_x_mm"][end] - trace["error_x_mm"][0]),
             float(trace["error_y_mm"][end] - trace["error_y_mm"][0]))
+
+
+def lift_after_touch(trace: dict[str, np.ndarray]) -> float:
+    """The tip's greatest height above the surface [mm] after its first touch (0 if it never
+    touched or stayed down)."""
+    touch = _first_touch(trace)
+    return 0.0 if touch is None else max(0.0, float(trace["tip_z_mm"][touch:].max()))
 
 
 def stiffness_summary(trace: dict[str, np.ndarray], analytic: np.ndarray,
@@ -156,7 +170,7 @@ def learned_stiffness(policy: str, peg_mm: int, grid: str = "paper", *, horizon_
                 **stiffness_summary(trace, analytic, scales),
                 mean_paper_entries=tuple(float(trace[n][1:].mean()) for n in PAPER_ENTRIES),
                 analytic_paper_entries=(float(analytic[0, 4]), float(analytic[1, 3])),
-                approach_drift_mm=approach_drift(trace)))
+                approach_drift_mm=approach_drift(trace), lift_mm=lift_after_touch(trace)))
             if out_dir is not None:
                 dx, dy = task.offset_mm
                 outcome = f"inserted at {result.insertion_time_s:.1f} s" if result.success \
@@ -174,8 +188,8 @@ def summary_markdown(policy: str, peg_mm: int, rows: Sequence[EpisodeStiffness])
     lines = [f"{policy}, {peg_mm} mm peg: K against the analytic design (action-range units)",
              "", "| hole error [mm] | outcome | peak [N] | distance to analytic | switching | "
              "analytic size | mean k_xβ, k_yα [N/rad] | analytic k_xβ, k_yα | "
-             "approach drift x, y [mm] |",
-             "|---" * 9 + "|"]
+             "approach drift x, y [mm] | lift after touch [mm] |",
+             "|---" * 10 + "|"]
     for r in rows:
         outcome = f"in at {r.insertion_time_s:.1f} s" if r.success else "no"
         lines.append(f"| ({r.offset_mm[0]:+g}, {r.offset_mm[1]:+g}) | {outcome} | "
@@ -183,7 +197,7 @@ def summary_markdown(policy: str, peg_mm: int, rows: Sequence[EpisodeStiffness])
                      f"{r.analytic_size:.3f} | {r.mean_paper_entries[0]:.0f}, "
                      f"{r.mean_paper_entries[1]:.0f} | {r.analytic_paper_entries[0]:.0f}, "
                      f"{r.analytic_paper_entries[1]:.0f} | {r.approach_drift_mm[0]:+.1f}, "
-                     f"{r.approach_drift_mm[1]:+.1f} |")
+                     f"{r.approach_drift_mm[1]:+.1f} | {r.lift_mm:.1f} |")
     return "\n".join(lines)
 
 
