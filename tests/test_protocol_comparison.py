@@ -75,6 +75,15 @@ def test_episodes_of_other_seeds_and_a_missing_reference_are_refused():
         compare([*reference(), episode("ppo", 0, True, 5.0, 10.0, peg=30)])
 
 
+def test_one_name_with_two_different_results_is_refused_but_a_repeat_is_fine():
+    rows = compare(reference() + reference() + learner("ppo", 6.0, [60.0] * 6))
+    assert rows[0].episodes == 6  # the repeated reference counted once
+    other = learner("ppo", 6.0, [60.0] * 6)
+    other[0].max_force_n = 900.0  # the same model under another budget, say
+    with pytest.raises(ValueError, match=r"policy 'ppo' has two different results"):
+        compare(reference() + learner("ppo", 6.0, [60.0] * 6) + other)
+
+
 def test_the_command_writes_tables_json_and_figure(tmp_path, capsys):
     path = write_results_csv(reference() + learner("warm/seed0", 7.0, [60.0] * 6),
                              tmp_path / "results.csv")

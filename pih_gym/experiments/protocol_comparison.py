@@ -91,6 +91,11 @@ def _episode_key(r: EpisodeResult) -> tuple[int, float, float, int]:
     return (r.peg_mm, r.dx_mm, r.dy_mm, r.trial)
 
 
+def _outcome(r: EpisodeResult) -> tuple:
+    return (r.success, r.max_force_n, None if math.isnan(r.insertion_time_s)
+            else r.insertion_time_s)
+
+
 def group_of(policy: str, groups: Mapping[str, str]) -> str:
     """The first group whose pattern matches ``policy``, else the policy's own name."""
     for name, pattern in groups.items():
@@ -112,8 +117,10 @@ def compare(results: Sequence[EpisodeResult], reference: str = "analytic",
             groups: Mapping[str, str] | None = None) -> list[PolicyRow]:
     """A :class:`PolicyRow` per (policy, peg), the reference's first.
 
-    Raises ``ValueError`` if the reference is missing on a peg, or if two policies' episodes
-    disagree on a seed (they were not run on the same episodes).
+    Raises ``ValueError`` if the reference is missing on a peg, if two policies' episodes
+    disagree on a seed (they were not run on the same episodes), or if one policy name has two
+    different results for an episode (a repeated identical row, such as a baseline evaluated
+    in two of the inputs, is fine).
     """
     groups = dict(groups or {})
     by_policy: dict[tuple[str, int], dict[tuple, EpisodeResult]] = {}
@@ -124,7 +131,14 @@ def compare(results: Sequence[EpisodeResult], reference: str = "analytic",
             raise ValueError(f"episode (peg {r.peg_mm}, {r.dx_mm}, {r.dy_mm} mm, trial {r.trial}) "
                              f"has seed {r.seed} for {r.policy!r} and {seeds[key]} for another "
                              "policy: the results were not run on the same episodes")
-        by_policy.setdefault((r.policy, r.peg_mm), {})[key] = r
+        episodes = by_policy.setdefault((r.policy, r.peg_mm), {})
+        earlier = episodes.get(key)
+        if earlier is not None and _outcome(earlier) != _outcome(r):
+            raise ValueError(f"policy {r.policy!r} has two different results for episode (peg "
+                             f"{r.peg_mm}, {r.dx_mm}, {r.dy_mm} mm, trial {r.trial}): two "
+                             "inputs name different runs alike (e.g. one model evaluated with "
+                             "other env kwargs); compare them in separate calls")
+        episodes[key] = r
     rows = []
     pegs = sorted({peg for _, peg in by_policy})
     for peg in pegs:
@@ -280,7 +294,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not path.is_file():
             parser.error(f"no results file {str(path)!r}")
         results += read_results_csv(path)
-    rows = compare(results, args.reference, groups)
+    try:
+        rows = compare(results, args.reference, groups)
+    except ValueError as error:
+        parser.error(str(error))
     summary = group_rows(rows, args.reference)
     args.out.mkdir(parents=True, exist_ok=True)
     text = markdown(rows, summary, args.reference)
