@@ -26,6 +26,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -270,7 +271,7 @@ def plot_learning_curves(records: Sequence[TrialRecord], path: Path) -> Path | N
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(12, 8), squeeze=False)
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8), squeeze=False, layout="constrained")
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, group in enumerate(groups):
         colour = colours[i % len(colours)]
@@ -296,13 +297,19 @@ def plot_learning_curves(records: Sequence[TrialRecord], path: Path) -> Path | N
             ax.set_title(titles[row][column])
             ax.set_xlabel("agent steps")
             ax.grid(alpha=0.3)
-            if ax.lines:
-                ax.legend(fontsize=7, loc="best")
-            else:
+            ax.xaxis.set_major_formatter(lambda value, _: f"{value / 1000:g}k")
+            if not ax.lines:
                 ax.text(0.5, 0.5, "no data", ha="center", va="center", transform=ax.transAxes)
         axes[row][0].set_ylim(-0.05, 1.05)
+    # one legend for the four panels, below them: group names (a trial's varied settings) are
+    # long, and a legend inside a panel squeezed its axes
+    legend: dict[str, Any] = {}
+    for ax in (a for row in axes for a in row):
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            legend.setdefault(textwrap.fill(label, 120), handle)
+    if legend:
+        fig.legend(list(legend.values()), list(legend), loc="outside lower center", fontsize=7)
     fig.suptitle("Learning curves: mean over seeds, 95 % CI band (Student t), thin: seeds")
-    fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
