@@ -39,8 +39,7 @@ from pih_gym.training.warm_start import (
     ACTOR_WARMUP_KEY,
     INITIAL_LOG_STD_KEY,
     INITIAL_MEAN_KEY,
-    check_actor_warmup,
-    check_initial_log_std,
+    check_warm_start_keys,
     design_action,
 )
 from pih_gym.validation import integer_at_least, is_number
@@ -190,12 +189,7 @@ def validate_hyperparams(algo: str, hp: Mapping[str, Any], source: str = "hyperp
         if not ok:
             raise ValueError(f"{source}: train_freq must be an integer or [n, 'step'|'episode'], "
                              f"got {freq!r}")
-    initial = hp.get(INITIAL_MEAN_KEY)
-    if initial is not None and not isinstance(initial, str):
-        raise ValueError(f"{source}: {INITIAL_MEAN_KEY} must be a baseline name such as "
-                         f"'analytic' or null, got {initial!r}")
-    check_initial_log_std(algo, hp, source)
-    check_actor_warmup(algo, hp, source)
+    check_warm_start_keys(algo, hp, source)
     _validate_policy_kwargs(algo, hp.get("policy_kwargs"), source)
 
 

@@ -57,12 +57,7 @@ from pih_gym.training.config import (
     policy_env_kwargs,
     policy_interface,
 )
-from pih_gym.training.warm_start import (
-    ACTOR_WARMUP_KEY,
-    INITIAL_LOG_STD_KEY,
-    set_initial_log_std,
-    set_initial_mean,
-)
+from pih_gym.training.warm_start import ACTOR_WARMUP_KEY, initialise
 
 CONFIG_FILE = "config.yml"
 COMMAND_FILE = "command.json"
@@ -323,11 +318,7 @@ def _model(config: TrainConfig, venv: Any, checkpoint: Checkpoint | None, seed: 
             venv = VecNormalize(venv, **norm)
         model = cls(env=venv, seed=seed, device="cpu", verbose=0,
                     **algo_kwargs(config.algo, config.hyperparams))
-        initial = config.initial_action()
-        if initial is not None:
-            set_initial_mean(model, initial)
-        if config.hyperparams.get(INITIAL_LOG_STD_KEY) is not None:
-            set_initial_log_std(model, config.hyperparams[INITIAL_LOG_STD_KEY])
+        initialise(model, config.initial_action(), config.hyperparams)
         return model
     if checkpoint.vecnormalize_path is not None:
         venv = VecNormalize.load(str(checkpoint.vecnormalize_path), venv)

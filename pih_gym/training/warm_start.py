@@ -51,9 +51,6 @@ def design_action(design: str, env_id: str, env_kwargs: Mapping[str, Any]) -> np
     from pih_gym.envs.registry import env_config
     from pih_gym.policies import baseline_policy
 
-    if not isinstance(design, str):
-        raise ValueError(f"{INITIAL_MEAN_KEY} must be a baseline name such as 'analytic' or "
-                         f"null, got {design!r}")
     try:
         policy = baseline_policy(design, env_config(env_id, dict(env_kwargs)))
     except ValueError as exc:
@@ -72,31 +69,40 @@ def _linear(module: Any) -> Any:
     raise TypeError(f"the action layer is {type(module).__name__}, not a Linear layer")
 
 
-def check_initial_log_std(algo: str, hp: Mapping[str, Any], source: str) -> None:
-    """Raise ``ValueError`` naming ``initial_log_std`` if ``hp`` cannot use it."""
-    value = hp.get(INITIAL_LOG_STD_KEY)
-    if value is None:
-        return
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise ValueError(f"{source}: {INITIAL_LOG_STD_KEY} must be a finite number (the log of "
-                         f"the initial std), got {value!r}")
-    if algo != "sac" or hp.get("use_sde", False):
-        raise ValueError(f"{source}: {INITIAL_LOG_STD_KEY} is for SAC without gSDE (got algo "
-                         f"{algo!r}, use_sde {hp.get('use_sde', False)!r}); PPO and gSDE set "
-                         f"theirs with policy_kwargs.log_std_init")
+def check_warm_start_keys(algo: str, hp: Mapping[str, Any], source: str) -> None:
+    """Raise ``ValueError`` naming the key if ``hp`` cannot use one of the warm-start keys as
+    given (whether the design fits the env's action mode is :func:`design_action`'s)."""
+    initial = hp.get(INITIAL_MEAN_KEY)
+    if initial is not None and not isinstance(initial, str):
+        raise ValueError(f"{source}: {INITIAL_MEAN_KEY} must be a baseline name such as "
+                         f"'analytic' or null, got {initial!r}")
+    log_std = hp.get(INITIAL_LOG_STD_KEY)
+    if log_std is not None:
+        if isinstance(log_std, bool) or not isinstance(log_std, (int, float)) or \
+                not np.isfinite(log_std):
+            raise ValueError(f"{source}: {INITIAL_LOG_STD_KEY} must be a finite number (the "
+                             f"log of the initial std), got {log_std!r}")
+        if algo != "sac" or hp.get("use_sde", False):
+            raise ValueError(f"{source}: {INITIAL_LOG_STD_KEY} is for SAC without gSDE (got "
+                             f"algo {algo!r}, use_sde {hp.get('use_sde', False)!r}); PPO and "
+                             f"gSDE set theirs with policy_kwargs.log_std_init")
+    warmup = hp.get(ACTOR_WARMUP_KEY)
+    if warmup is not None:
+        if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
+            raise ValueError(f"{source}: {ACTOR_WARMUP_KEY} must be an integer >= 0 (agent "
+                             f"steps), got {warmup!r}")
+        if algo != "sac":
+            raise ValueError(f"{source}: {ACTOR_WARMUP_KEY} is for SAC (its critics learn while "
+                             f"the actor waits), got algo {algo!r}")
 
 
-def check_actor_warmup(algo: str, hp: Mapping[str, Any], source: str) -> None:
-    """Raise ``ValueError`` naming ``actor_warmup_steps`` if ``hp`` cannot use it."""
-    value = hp.get(ACTOR_WARMUP_KEY)
-    if value is None:
-        return
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ValueError(f"{source}: {ACTOR_WARMUP_KEY} must be an integer >= 0 (agent steps), "
-                         f"got {value!r}")
-    if algo != "sac":
-        raise ValueError(f"{source}: {ACTOR_WARMUP_KEY} is for SAC (its critics learn while the "
-                         f"actor waits), got algo {algo!r}")
+def initialise(model: Any, action: np.ndarray | None, hp: Mapping[str, Any]) -> None:
+    """Apply the warm start to a new model: its mean at ``action`` (None: SB3's own) and, with
+    ``hp[initial_log_std]``, SAC's std."""
+    if action is not None:
+        set_initial_mean(model, action)
+    if hp.get(INITIAL_LOG_STD_KEY) is not None:
+        set_initial_log_std(model, hp[INITIAL_LOG_STD_KEY])
 
 
 def set_initial_log_std(model: Any, value: float) -> None:
