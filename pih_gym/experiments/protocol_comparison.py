@@ -37,7 +37,7 @@ import numpy as np
 
 from pih_gym.evaluation.grid import EpisodeResult
 from pih_gym.evaluation.report import read_results_csv
-from pih_gym.sweep.stats import mean_ci
+from pih_gym.sweep.stats import format_mean_ci, mean_ci
 
 FASTER_BY = 0.8
 """The goal's time ratio: at least 20 % faster where both insert."""
@@ -166,6 +166,12 @@ def compare(results: Sequence[EpisodeResult], reference: str = "analytic",
     return rows
 
 
+def _ci_end(value: tuple[float, float], side: int) -> float:
+    """The CI's lower (``side`` −1) or upper (+1) end; the mean for a single member."""
+    mean, half = value
+    return mean + side * (0.0 if math.isnan(half) else half)
+
+
 def group_rows(rows: Sequence[PolicyRow], reference: str = "analytic") -> list[GroupRow]:
     """A :class:`GroupRow` per (group, peg) other than the reference's."""
     refs = {r.peg_mm: r for r in rows if r.policy == reference}
@@ -177,33 +183,18 @@ def group_rows(rows: Sequence[PolicyRow], reference: str = "analytic") -> list[G
         ratios = [m.time_ratio for m in members if not math.isnan(m.time_ratio)]
         time = mean_ci(ratios) if ratios else (math.nan, math.nan)
         p95 = mean_ci([m.peak_p95_n for m in members])
-
-        def low(v: tuple[float, float]) -> float:
-            return v[0] - (0.0 if math.isnan(v[1]) else v[1])
-
-        def high(v: tuple[float, float]) -> float:
-            return v[0] + (0.0 if math.isnan(v[1]) else v[1])
-
         out.append(GroupRow(
             group=key[0], peg_mm=key[1], members=len(members), success_rate=success,
             time_ratio=time, peak_p95_n=p95, reference_success_rate=ref.success_rate,
             reference_peak_p95_n=ref.peak_p95_n,
-            meets_success=low(success) >= ref.success_rate,
-            meets_time=len(ratios) == len(members) and high(time) <= FASTER_BY,
-            meets_peak=high(p95) <= ref.peak_p95_n))
+            meets_success=_ci_end(success, -1) >= ref.success_rate,
+            meets_time=len(ratios) == len(members) and _ci_end(time, +1) <= FASTER_BY,
+            meets_peak=_ci_end(p95, +1) <= ref.peak_p95_n))
     return out
 
 
 def _number(value: float, digits: int) -> str:
     return "—" if math.isnan(value) else f"{value:.{digits}f}"
-
-
-def _pm(value: tuple[float, float], digits: int) -> str:
-    mean, half = value
-    if math.isnan(mean):
-        return "—"
-    return _number(mean, digits) if math.isnan(half) else \
-        f"{mean:.{digits}f} ± {half:.{digits}f}"
 
 
 def markdown(rows: Sequence[PolicyRow], groups: Sequence[GroupRow],
@@ -233,9 +224,10 @@ def markdown(rows: Sequence[PolicyRow], groups: Sequence[GroupRow],
             marks = " / ".join("yes" if ok else "no"
                                for ok in (g.meets_success, g.meets_time, g.meets_peak))
             lines.append(
-                f"| {g.group} | {g.peg_mm} mm | {g.members} | {_pm(g.success_rate, 2)} "
-                f"(vs {g.reference_success_rate:.2f}) | {_pm(g.time_ratio, 2)} | "
-                f"{_pm(g.peak_p95_n, 0)} (vs {g.reference_peak_p95_n:.0f}) | {marks} |")
+                f"| {g.group} | {g.peg_mm} mm | {g.members} | "
+                f"{format_mean_ci(g.success_rate, 2)} (vs {g.reference_success_rate:.2f}) | "
+                f"{format_mean_ci(g.time_ratio, 2)} | {format_mean_ci(g.peak_p95_n, 0)} "
+                f"(vs {g.reference_peak_p95_n:.0f}) | {marks} |")
         lines += ["", "The goal is judged on the CI's unfavourable end (the lower end of the "
                   "success rate, the upper ends of the time ratio and the p95 peak)."]
     return "\n".join(lines) + "\n"

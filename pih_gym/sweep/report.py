@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from pih_gym.sweep.runner import SUMMARY_FILE
-from pih_gym.sweep.stats import mean_ci
+from pih_gym.sweep.stats import format_mean_ci, mean_ci
 from pih_gym.sweep.trial import RESULT_FILE
 
 CSV_COLUMNS = ("algorithm", "env_id", "env_kwargs", "hyperparameters", "group", "n_seeds",
@@ -140,15 +140,6 @@ def aggregate(records: Sequence[TrialRecord], baselines: bool = True) -> list[Gr
     return sorted(rows, key=lambda r: (r.kind != "train", r.group))
 
 
-def _pm(value: tuple[float, float], digits: int) -> str:
-    mean, half = value
-    if math.isnan(mean):
-        return "—"
-    if math.isnan(half):
-        return f"{mean:.{digits}f}"
-    return f"{mean:.{digits}f} ± {half:.{digits}f}"
-
-
 def markdown_table(rows: Sequence[GroupRow]) -> str:
     """The report's table (success rate and insertion time: mean ± 95 % CI over seeds)."""
     lines = ["| algorithm | env | env kwargs | hyperparameters | seeds | success rate | "
@@ -156,12 +147,12 @@ def markdown_table(rows: Sequence[GroupRow]) -> str:
     for row in rows:
         kwargs = ", ".join(f"{k}={v}" for k, v in row.env_kwargs.items()) or "—"
         varied = ", ".join(f"{k}={v}" for k, v in row.varied.items()) or "—"
-        times = _pm(row.insertion_time_s, 2)
+        times = format_mean_ci(row.insertion_time_s, 2)
         if row.insertion_time_n_seeds not in (0, len(row.seeds)):
             times += f" ({row.insertion_time_n_seeds} seeds)"
         lines.append(f"| {row.algorithm} | {row.env_id.rsplit('/', 1)[-1]} | {kwargs} | "
-                     f"{varied} | {len(row.seeds)} | {_pm(row.success_rate, 3)} | {times} | "
-                     f"{row.max_force_n:.1f} |")
+                     f"{varied} | {len(row.seeds)} | {format_mean_ci(row.success_rate, 3)} | "
+                     f"{times} | {row.max_force_n:.1f} |")
     return "\n".join(lines) + "\n"
 
 

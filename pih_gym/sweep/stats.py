@@ -88,3 +88,14 @@ def mean_ci(values: Sequence[float], level: float = 0.95) -> tuple[float, float]
         return mean, math.nan
     std = math.sqrt(math.fsum((v - mean) ** 2 for v in values) / (n - 1))
     return mean, t_quantile(0.5 + level / 2.0, n - 1) * std / math.sqrt(n)
+
+
+def format_mean_ci(value: tuple[float, float], digits: int) -> str:
+    """``mean ± half-width`` of :func:`mean_ci`'s pair at ``digits`` decimals; the mean alone
+    when the half-width is NaN, ``—`` when the mean is."""
+    mean, half = value
+    if math.isnan(mean):
+        return "—"
+    if math.isnan(half):
+        return f"{mean:.{digits}f}"
+    return f"{mean:.{digits}f} ± {half:.{digits}f}"
