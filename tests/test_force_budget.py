@@ -49,6 +49,22 @@ def test_the_budget_term_is_capped_per_episode():
     assert default.finish_step(_stats(5000.0))[4]["reward_budget"] == pytest.approx(-20.0)
 
 
+def test_the_saturating_budget_term_keeps_growing_and_stays_under_its_bound():
+    env = PegInHoleEnv(force_budget_n=100.0, reward_budget_excess_shape="saturating",
+                       reward_budget_excess_cap=1.25, **SHORT)
+    env.reset(seed=0)
+    peaks = (100.0, 110.0, 200.0, 400.0, 2000.0, 1e6)
+    total = np.cumsum([env.finish_step(_stats(peak))[4]["reward_budget"] for peak in peaks])
+    # 20 x 1.25 e / (1.25 + e): e = 0.1 -> 1.85 (the capped slope, 2, at F_max), 1 -> 11.1,
+    # 3 -> 17.6, 19 -> 23.5, and below 20 x 1.25 = 25 whatever the peak
+    assert total == pytest.approx([0.0, -1.852, -11.111, -17.647, -23.457, -24.997], abs=2e-3)
+    assert total[-1] > -25.0
+    capped = PegInHoleEnv(force_budget_n=100.0, reward_budget_excess_cap=1.25, **SHORT)
+    capped.reset(seed=0)
+    assert [capped.finish_step(_stats(peak))[4]["reward_budget"] for peak in (400.0, 2000.0)] \
+        == pytest.approx([-25.0, 0.0])  # the default shape: a 2 kN peak costs as 400 N does
+
+
 def test_without_a_budget_the_term_is_zero_and_the_info_says_none():
     env = PegInHoleEnv(**SHORT)
     env.reset(seed=0)
@@ -109,6 +125,8 @@ def test_a_budget_range_draws_one_budget_per_episode_after_the_other_draws():
      r"force_budget_range_n"),
     ({"force_budget_n": 100.0, "force_budget_range_n": (0.0, 100.0)},
      r"force_budget_range_n must be > 0, got 0\.0"),
+    ({"force_budget_n": 100.0, "reward_budget_excess_shape": "linear"},
+     r"budget_excess_shape must be one of capped, saturating, got 'linear'"),
 ])
 def test_a_bad_budget_config_is_refused_by_name(kwargs, message):
     with pytest.raises(ValueError, match=message):

@@ -44,20 +44,44 @@ class RewardConfig:
     learned to fail within ~1.6 s (training/README.md)."""
     budget: float = 20.0
     """Times the growth, in the step, of the episode's peak measured tip force beyond the force
-    budget F_max (``PegInHoleConfig.force_budget_n``), relative to F_max and capped at
-    ``budget_excess_cap``: an episode pays ``budget × min(cap, (peak − F_max) / F_max)`` in all
+    budget F_max (``PegInHoleConfig.force_budget_n``), relative to F_max and bounded by
+    ``budget_excess_cap`` (``budget_excess_shape``): an episode pays
+    ``budget × min(cap, (peak − F_max) / F_max)`` by default in all
     for its highest peak, at the steps that raise it. Not per step, and bounded: a cost that
     can grow with the time spent in contact, or with an impact the policy cannot foresee,
     makes leaving the hole (a failure) cheaper than trying (``docs/learned/offdiag_budget``).
     An episode 10 % over its budget pays 2; 0 without a budget."""
     budget_excess_cap: float = 1.0
-    """The relative excess beyond which the budget term pays no more: at most
-    ``budget × cap`` per episode (20 at twice the budget). Keep it below ``failure``'s weight
+    """The bound on the relative excess the budget term charges: at most ``budget × cap`` per
+    episode (20 at twice the budget with ``"capped"``). Keep it below ``failure``'s weight
     over ``budget`` where leaving the hole must never pay."""
+    budget_excess_shape: str = "capped"
+    """How the relative excess e = (peak − F_max) / F_max is charged, both bounded by
+    ``budget_excess_cap`` c: ``"capped"``, min(c, e): every peak beyond F_max × (1 + c) costs
+    the same, so a 2 kN impact is no worse than a 300 N one at F_max = 150 N;
+    ``"saturating"``, c·e / (c + e): the same slope at F_max, half the bound at e = c, and
+    still growing beyond it (c = 1: 0.5 at twice the budget, 0.75 at four times, 0.91 at 11
+    times)."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            non_negative(f.name, getattr(self, f.name))
+            if f.name != "budget_excess_shape":
+                non_negative(f.name, getattr(self, f.name))
+        if self.budget_excess_shape not in BUDGET_EXCESS_SHAPES:
+            raise ValueError(f"reward.budget_excess_shape must be one of "
+                             f"{', '.join(BUDGET_EXCESS_SHAPES)}, got "
+                             f"{self.budget_excess_shape!r}")
+
+    def budget_charge(self, excess: float) -> float:
+        """The charged relative excess for a relative excess ``excess`` ≥ 0 (see
+        ``budget_excess_shape``); the budget term pays ``budget`` times its growth."""
+        cap = self.budget_excess_cap
+        if self.budget_excess_shape == "capped":
+            return min(excess, cap)
+        return cap * excess / (cap + excess) if cap > 0 else 0.0
+
+
+BUDGET_EXCESS_SHAPES = ("capped", "saturating")
 
 
 @dataclass(frozen=True)

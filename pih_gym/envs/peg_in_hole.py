@@ -22,7 +22,7 @@ Reward = Σ weight × term (:class:`~pih_gym.envs.config.RewardConfig`), each te
 depth to the success depth), ``success``, ``force`` (measured peak above a threshold), ``time``,
 ``failure`` (once, when the episode ends in failure), ``budget`` (when there is a force budget
 ``force_budget_n``: the growth of the episode's measured peak force beyond it, relative to it
-and capped, so an episode pays once for its highest peak, not for the time spent near it).
+and bounded, so an episode pays once for its highest peak, not for the time spent near it).
 
 Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured
 force, averaged over the agent step, above ``max_force_n``; physics divergence —
@@ -316,12 +316,12 @@ class PegInHoleEnv(gym.Env):
         self._friction = self.config.scene.friction
 
     def _budget_excess(self) -> float:
-        """The episode's peak measured force beyond the budget, relative to it and capped at
-        ``reward.budget_excess_cap`` (0 without a budget or under it)."""
+        """The episode's peak measured force beyond the budget, relative to it and bounded as
+        ``reward.budget_excess_shape`` says (0 without a budget or under it)."""
         if self._budget is None:
             return 0.0
         excess = max(0.0, self._max_force - self._budget) / self._budget
-        return min(excess, self.config.reward.budget_excess_cap)
+        return self.config.reward.budget_charge(excess)
 
     def _episode_force_budget(self, options: dict[str, Any],
                               rng: np.random.Generator) -> float | None:
