@@ -65,11 +65,31 @@ def test_the_saturating_budget_term_keeps_growing_and_stays_under_its_bound():
         == pytest.approx([-25.0, 0.0])  # the default shape: a 2 kN peak costs as 400 N does
 
 
+def test_the_over_budget_term_charges_every_step_over_the_budget_up_to_its_bound():
+    env = PegInHoleEnv(force_budget_n=100.0, reward_over_budget=5.0,
+                       reward_over_budget_bound=12.0, **SHORT)
+    env.reset(seed=0)
+    infos = [env.finish_step(_stats(peak))[4] for peak in (90.0, 200.0, 80.0, 200.0, 150.0,
+                                                           300.0, 200.0)]
+    # 5 x min(1, e) per step over 100 N (the default capped shape): 0, 5, 0, 5 (the same peak
+    # again: the budget term pays nothing for it), 2.5 of which the bound 12 leaves 2, then 0
+    assert [i["reward_over_budget"] for i in infos] == pytest.approx(
+        [0.0, -5.0, 0.0, -5.0, -2.0, 0.0, 0.0])
+    assert [i["reward_budget"] for i in infos] == pytest.approx(
+        [0.0, -20.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    env.reset(seed=0)  # the bound is per episode
+    assert env.finish_step(_stats(200.0))[4]["reward_over_budget"] == pytest.approx(-5.0)
+    off = PegInHoleEnv(force_budget_n=100.0, **SHORT)  # the default: off
+    off.reset(seed=0)
+    assert off.finish_step(_stats(5000.0))[4]["reward_over_budget"] == 0.0
+
+
 def test_without_a_budget_the_term_is_zero_and_the_info_says_none():
-    env = PegInHoleEnv(**SHORT)
+    env = PegInHoleEnv(reward_over_budget=5.0, **SHORT)
     env.reset(seed=0)
     info = env.finish_step(_stats(5000.0, mean=50.0))[4]
     assert info["reward_budget"] == 0.0 and info["force_budget_n"] is None
+    assert info["reward_over_budget"] == 0.0
     assert info["over_budget_steps"] == 0
 
 

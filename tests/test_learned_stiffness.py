@@ -69,6 +69,12 @@ def test_approach_drift_is_the_lateral_motion_before_the_first_contact():
     trace["tip_z_mm"] = np.full(6, 2.0)  # never near the surface: to the end, no lift
     assert approach_drift(trace) == pytest.approx((2.5, -0.5))
     assert lift_after_touch(trace) == 0.0
+    # hopping from the first landing on, never sampled on the surface: the command reaching
+    # the surface (sample 2) is the touch
+    trace["tip_z_mm"] = np.array([2.0, 1.0, 0.4, 1.9, 0.9, 3.3])
+    trace["command_z_mm"] = np.array([2.0, 1.0, 0.0, -1.0, -2.0, -3.0])
+    assert approach_drift(trace) == pytest.approx((1.0, -0.2))
+    assert lift_after_touch(trace) == 3.3
 
 
 def test_the_analytic_design_does_not_drift_before_contact_or_lift_after():

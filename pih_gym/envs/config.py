@@ -55,6 +55,17 @@ class RewardConfig:
     """The bound on the relative excess the budget term charges: at most ``budget × cap`` per
     episode (20 at twice the budget with ``"capped"``). Keep it below ``failure``'s weight
     over ``budget`` where leaving the hole must never pay."""
+    over_budget: float = 0.0
+    """Per agent step whose measured peak exceeds the force budget: this × the step's charged
+    relative excess (``budget_excess_shape`` of (step peak − F_max) / F_max), the episode's
+    total bounded by ``over_budget_bound``. The ``budget`` term charges only the episode's
+    highest peak, so after one hard impact further ones are free: policies trained with it
+    alone learned to hop the peg across the surface, every landing an impact
+    (``docs/learned/offdiag_gentle``). 0: off."""
+    over_budget_bound: float = 25.0
+    """The most the ``over_budget`` term charges in one episode (reward units). With
+    ``budget × budget_excess_cap`` and the time cost it must stay below ``failure`` where
+    leaving the hole must never pay."""
     budget_excess_shape: str = "capped"
     """How the relative excess e = (peak − F_max) / F_max is charged, both bounded by
     ``budget_excess_cap`` c: ``"capped"``, min(c, e): every peak beyond F_max × (1 + c) costs

@@ -22,7 +22,9 @@ Reward = Σ weight × term (:class:`~pih_gym.envs.config.RewardConfig`), each te
 depth to the success depth), ``success``, ``force`` (measured peak above a threshold), ``time``,
 ``failure`` (once, when the episode ends in failure), ``budget`` (when there is a force budget
 ``force_budget_n``: the growth of the episode's measured peak force beyond it, relative to it
-and bounded, so an episode pays once for its highest peak, not for the time spent near it).
+and bounded, so an episode pays once for its highest peak, not for the time spent near it),
+``over_budget`` (off by default: each step's peak beyond the budget, the episode's total
+bounded).
 
 Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured
 force, averaged over the agent step, above ``max_force_n``; physics divergence —
@@ -53,7 +55,7 @@ _WRENCH_SCALE = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
 _POSE_SCALE = np.array([0.01, 0.01, 0.01, 0.05, 0.05, 0.05])
 _TWIST_SCALE = np.array([0.05, 0.05, 0.05, 0.5, 0.5, 0.5])
 _UPPER = np.triu_indices(6)
-REWARD_TERMS = ("progress", "success", "force", "time", "failure", "budget")
+REWARD_TERMS = ("progress", "success", "force", "time", "failure", "budget", "over_budget")
 FORCE_BUDGET_SCALE_N = 100.0
 """The force budget's observation is F_max / this."""
 
@@ -262,6 +264,7 @@ class PegInHoleEnv(gym.Env):
             "time": -w.time,
             "failure": -w.failure * float(failure and not success),
             "budget": -w.budget * (self._budget_excess() - excess_before),
+            "over_budget": -self._over_budget_charge(peak_force),
         }
         self._distance = distance
         self._succeeded = self._succeeded or success
@@ -308,6 +311,7 @@ class PegInHoleEnv(gym.Env):
         self._max_force = 0.0
         self._budget = self.config.force_budget_n
         self._over_budget_steps = 0
+        self._over_budget_paid = 0.0
         self._succeeded = False
         self._diverged = False
         self._success_time: float | None = None
@@ -322,6 +326,19 @@ class PegInHoleEnv(gym.Env):
             return 0.0
         excess = max(0.0, self._max_force - self._budget) / self._budget
         return self.config.reward.budget_charge(excess)
+
+    def _over_budget_charge(self, peak_force: float) -> float:
+        """The ``over_budget`` term's cost of a step with measured peak ``peak_force`` [N]
+        (≥ 0; 0 under the budget, without one, or once the episode has paid
+        ``reward.over_budget_bound``)."""
+        w = self.config.reward
+        if self._budget is None or peak_force <= self._budget or w.over_budget == 0.0:
+            return 0.0
+        excess = (peak_force - self._budget) / self._budget
+        charge = min(w.over_budget * w.budget_charge(excess),
+                     w.over_budget_bound - self._over_budget_paid)
+        self._over_budget_paid += charge
+        return charge
 
     def _episode_force_budget(self, options: dict[str, Any],
                               rng: np.random.Generator) -> float | None:

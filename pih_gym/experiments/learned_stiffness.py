@@ -61,7 +61,14 @@ class EpisodeStiffness:
 
 
 def _first_touch(trace: dict[str, np.ndarray]) -> int | None:
-    near = np.flatnonzero(trace["tip_z_mm"] <= CONTACT_HEIGHT_MM)
+    """The first sample with the tip within :data:`CONTACT_HEIGHT_MM` of the surface, or with
+    the command at or below it (from then on the command presses down, so a tip above the
+    surface has been lifted: a peg that hops from its first landing on is never sampled on
+    the surface, at 20 Hz)."""
+    touching = trace["tip_z_mm"] <= CONTACT_HEIGHT_MM
+    if "command_z_mm" in trace:
+        touching = touching | (trace["command_z_mm"] <= 0.0)
+    near = np.flatnonzero(touching)
     return int(near[0]) if near.size else None
 
 
