@@ -188,6 +188,7 @@ CHANGED_VALUE = {
     ("scene", "contact_time_constant_s"): 0.002,
     ("force_budget_n",): 150.0,
     ("randomization", "force_budget_range_n"): (50.0, 100.0),
+    ("reward", "budget_excess_shape"): "saturating",
 }
 #: Fields that need another one set with them: the budget's uses need a budget.
 NEEDS = {path: {("force_budget_n",): 150.0} for path in (
@@ -234,7 +235,7 @@ def _override_each_leaf():
 
 def test_the_tree_has_the_fields_this_test_knows():
     leaves = _leaves(_default())
-    assert len(leaves) == 71
+    assert len(leaves) == 74
     assert ("controller", "joint", "filter_cutoff_hz") in leaves  # two levels down
     assert set(CHANGED_VALUE) <= set(leaves)
 
