@@ -59,7 +59,7 @@ class RewardConfig:
     """Per agent step whose measured peak exceeds the force budget: this × the step's charged
     relative excess (``budget_excess_shape`` of (step peak − F_max) / F_max), the episode's
     total bounded by ``over_budget_bound``. The ``budget`` term charges only the episode's
-    highest peak, so after one hard impact further ones are free: policies trained with it
+    highest peak, so after one hard impact further ones are free: a policy trained with it
     alone learned to hop the peg across the surface, every landing an impact
     (``docs/learned/offdiag_gentle``). 0: off."""
     over_budget_bound: float = 25.0
