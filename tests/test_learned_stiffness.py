@@ -59,14 +59,18 @@ def test_the_analytic_design_is_its_own_k_and_diagonal_zero_is_a_full_size_away(
 
 def test_approach_drift_is_the_lateral_motion_before_the_first_contact():
     t = np.arange(6)
+    # the command follows the tip here, so only the tip's height says when it touched
     trace = {"tip_z_mm": np.array([5.0, 3.0, 1.0, 0.05, -0.1, -0.2]),
              "error_x_mm": 5.0 + 0.5 * t, "error_y_mm": -2.0 - 0.1 * t}
+    trace["command_z_mm"] = trace["tip_z_mm"]
     assert approach_drift(trace) == pytest.approx((1.5, -0.3))  # samples 0 → 3
     assert lift_after_touch(trace) == 0.05  # stayed down after the touch at sample 3
     trace["tip_z_mm"] = np.array([5.0, 0.0, 1.0, 4.0, 0.5, 0.0])  # touched, then hopped 4 mm
+    trace["command_z_mm"] = np.array([5.0, 0.5, 0.4, 0.3, 0.2, 0.1])
     assert approach_drift(trace) == pytest.approx((0.5, -0.1))
     assert lift_after_touch(trace) == 4.0
     trace["tip_z_mm"] = np.full(6, 2.0)  # never near the surface: to the end, no lift
+    trace["command_z_mm"] = trace["tip_z_mm"]
     assert approach_drift(trace) == pytest.approx((2.5, -0.5))
     assert lift_after_touch(trace) == 0.0
     # hopping from the first landing on, never sampled on the surface: the command reaching

@@ -319,13 +319,17 @@ class PegInHoleEnv(gym.Env):
         self._hole_offset = np.zeros(2)
         self._friction = self.config.scene.friction
 
-    def _budget_excess(self) -> float:
-        """The episode's peak measured force beyond the budget, relative to it and bounded as
+    def _charged_excess(self, force: float) -> float:
+        """``force`` [N] beyond the budget, relative to it and bounded as
         ``reward.budget_excess_shape`` says (0 without a budget or under it)."""
         if self._budget is None:
             return 0.0
-        excess = max(0.0, self._max_force - self._budget) / self._budget
+        excess = max(0.0, force - self._budget) / self._budget
         return self.config.reward.budget_charge(excess)
+
+    def _budget_excess(self) -> float:
+        """The episode's peak measured force, charged as :meth:`_charged_excess`."""
+        return self._charged_excess(self._max_force)
 
     def _over_budget_charge(self, peak_force: float) -> float:
         """The ``over_budget`` term's cost of a step with measured peak ``peak_force`` [N]
@@ -334,8 +338,7 @@ class PegInHoleEnv(gym.Env):
         w = self.config.reward
         if self._budget is None or peak_force <= self._budget or w.over_budget == 0.0:
             return 0.0
-        excess = (peak_force - self._budget) / self._budget
-        charge = min(w.over_budget * w.budget_charge(excess),
+        charge = min(w.over_budget * self._charged_excess(peak_force),
                      w.over_budget_bound - self._over_budget_paid)
         self._over_budget_paid += charge
         return charge

@@ -34,7 +34,7 @@ import numpy as np
 from pih_gym.evaluation.episode import OFF_DIAGONAL, OFF_DIAGONAL_NAMES
 
 CONTACT_HEIGHT_MM = 0.1
-"""A tip this close to the surface height [mm] counts as touching it (approach drift)."""
+"""A tip this close to the surface height [mm] counts as touching it (approach drift, lift)."""
 PAPER_ENTRIES = ("k_x_ry", "k_y_rx")
 """The paper's two designed cross terms, k_xβ and k_yα."""
 
@@ -65,16 +65,14 @@ def _first_touch(trace: dict[str, np.ndarray]) -> int | None:
     the command at or below it (from then on the command presses down, so a tip above the
     surface has been lifted: a peg that hops from its first landing on is never sampled on
     the surface, at 20 Hz)."""
-    touching = trace["tip_z_mm"] <= CONTACT_HEIGHT_MM
-    if "command_z_mm" in trace:
-        touching = touching | (trace["command_z_mm"] <= 0.0)
-    near = np.flatnonzero(touching)
+    near = np.flatnonzero((trace["tip_z_mm"] <= CONTACT_HEIGHT_MM)
+                          | (trace["command_z_mm"] <= 0.0))
     return int(near[0]) if near.size else None
 
 
 def approach_drift(trace: dict[str, np.ndarray]) -> tuple[float, float]:
-    """The tip's (x, y) motion [mm] from the trace's start to its first sample within
-    :data:`CONTACT_HEIGHT_MM` of the surface (the end if it never got there)."""
+    """The tip's (x, y) motion [mm] from the trace's start to its first touch (``_first_touch``;
+    the end if it never touched)."""
     touch = _first_touch(trace)
     end = len(trace["tip_z_mm"]) - 1 if touch is None else touch
     return (float(trace["error_x_mm"][end] - trace["error_x_mm"][0]),
