@@ -9,7 +9,13 @@ import pytest
 
 from pih_gym.evaluation.grid import EpisodeResult
 from pih_gym.evaluation.report import write_results_csv
-from pih_gym.experiments.protocol_comparison import compare, group_rows, main, short_name
+from pih_gym.experiments.protocol_comparison import (
+    compare,
+    group_rows,
+    legend_label,
+    main,
+    short_name,
+)
 
 
 def episode(policy, k, success, time, peak, peg=20):
@@ -95,3 +101,14 @@ def test_the_command_writes_tables_json_and_figure(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main([str(tmp_path / "missing.csv"), "--out", str(tmp_path / "o2")])
     assert "no results file" in capsys.readouterr().err
+
+
+def test_a_long_trial_name_is_shortened_in_the_legend_keeping_its_seed():
+    name = "ppo_PegInHole-v0_force_budget_n=150_" + "x" * 90 + "_f17083c542_seed2"
+    label = legend_label(name)
+    assert len(label) == 40 and "…" in label
+    assert label.startswith("ppo_PegInHole-v0") and label.endswith("f17083c542_seed2")
+    assert legend_label("analytic") == "analytic"
+    assert legend_label("a" * 40) == "a" * 40
+    with pytest.raises(ValueError, match="got 3"):
+        legend_label(name, width=3)

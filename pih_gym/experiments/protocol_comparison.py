@@ -113,6 +113,20 @@ def short_name(policy: str, group: str) -> str:
     return f"{group} seed {match.group(1)}" if match else f"{group}: {policy}"
 
 
+def legend_label(name: str, width: int = 40) -> str:
+    """``name`` if it has at most ``width`` characters, else its start and end around "…".
+
+    A sweep's trial names run to ~130 characters; a legend of them squeezes the axes to a
+    sliver. The end is kept longer than the start, since that is where ``seed<k>`` is.
+    """
+    if width < 5:
+        raise ValueError(f"legend width must be at least 5 characters, got {width}")
+    if len(name) <= width:
+        return name
+    tail = (width - 1) * 3 // 5
+    return f"{name[:width - 1 - tail]}…{name[len(name) - tail:]}"
+
+
 def compare(results: Sequence[EpisodeResult], reference: str = "analytic",
             groups: Mapping[str, str] | None = None) -> list[PolicyRow]:
     """A :class:`PolicyRow` per (policy, peg), the reference's first.
@@ -249,7 +263,8 @@ def plot(rows: Sequence[PolicyRow], path: Path, reference: str = "analytic") -> 
             colour = colours.setdefault(r.group, palette[len(colours) % len(palette)])
             ax.scatter(r.peak_p95_n, r.success_rate, color=colour, s=50,
                        marker="*" if r.policy == reference else "o", zorder=3,
-                       label=r.group if r.group not in ax.get_legend_handles_labels()[1] else None)
+                       label=(label if (label := legend_label(r.group))
+                              not in ax.get_legend_handles_labels()[1] else None))
             if r.policy == reference:
                 ax.axhline(r.success_rate, color=colour, lw=0.8, ls="--")
                 ax.axvline(r.peak_p95_n, color=colour, lw=0.8, ls="--")
