@@ -280,6 +280,17 @@ def plot(rows: Sequence[PolicyRow], path: Path, reference: str = "analytic") -> 
     return path
 
 
+def parse_groups(parser: argparse.ArgumentParser, items: Sequence[str]) -> dict[str, str]:
+    """``--group NAME=PATTERN`` items as ``{NAME: PATTERN}`` (a malformed one: ``parser.error``)."""
+    groups = {}
+    for item in items:
+        name, sep, pattern = item.partition("=")
+        if not sep or not name or not pattern:
+            parser.error(f"--group must be NAME=PATTERN, got {item!r}")
+        groups[name] = pattern
+    return groups
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m pih_gym.experiments.protocol_comparison",
@@ -290,12 +301,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="policies whose name matches PATTERN (fnmatch) form group NAME")
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args(argv)
-    groups = {}
-    for item in args.group:
-        name, sep, pattern = item.partition("=")
-        if not sep or not name or not pattern:
-            parser.error(f"--group must be NAME=PATTERN, got {item!r}")
-        groups[name] = pattern
+    groups = parse_groups(parser, args.group)
     results = []
     for path in args.results:
         if not path.is_file():
