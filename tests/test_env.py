@@ -472,10 +472,11 @@ def test_rgb_array_frame_shows_the_peg():
     env.close()
 
 
-def test_render_without_render_mode_returns_none():
+def test_render_without_render_mode_warns_naming_the_fix_and_returns_none():
     env = _make()
     env.reset(seed=0)
-    assert env.render() is None
+    with pytest.warns(UserWarning, match='render_mode="rgb_array"'):
+        assert env.render() is None
     env.close()
 
 
