@@ -75,6 +75,12 @@ def test_missing_files_configs_and_reference_only_input_are_refused(tmp_path, ev
     bare = evaluation_dir(tmp_path / "bare", learner("s2", 4.0, 50.0), {"other": 100.0})
     with pytest.raises(ValueError, match="no force_budget_n for 's2'"):
         read_evaluation(bare)
+    unbudgeted = read_evaluation(evaluation_dir(tmp_path / "unbudgeted",
+                                                 analytic() + learner("s3", 4.0, 50.0),
+                                                 {"analytic": None, "s3": None}))
+    assert unbudgeted.budget_n[("analytic", 20)] is None  # the reference needs none
+    with pytest.raises(ValueError, match="'s3' on the 20 mm peg was evaluated without a force"):
+        budget_response([unbudgeted])
     with pytest.raises(ValueError, match="no policy other than the reference"):
         budget_response([evaluations[2]])
 

@@ -48,8 +48,9 @@ class Evaluation:
 
     path: Path
     results: tuple[EpisodeResult, ...]
-    budget_n: Mapping[tuple[str, int], float]
-    """F_max [N] of each (policy, peg), from ``command.json``'s resolved configs."""
+    budget_n: Mapping[tuple[str, int], float | None]
+    """F_max [N] of each (policy, peg), from ``command.json``'s resolved configs (None: run
+    without a budget, as the baselines are by default)."""
 
 
 @dataclass(frozen=True)
@@ -83,7 +84,8 @@ def read_evaluation(out_dir: str | Path) -> Evaluation:
             raise ValueError(f"{str(path / 'command.json')!r} has no force_budget_n for "
                              f"{policy!r} on the {peg} mm peg (configs: {sorted(configs)}); "
                              "it was written by an older pih-gym evaluate")
-        budgets[(policy, peg)] = float(config["force_budget_n"])
+        budget = config["force_budget_n"]
+        budgets[(policy, peg)] = None if budget is None else float(budget)
     return Evaluation(path=path, results=results, budget_n=budgets)
 
 
@@ -94,7 +96,8 @@ def budget_response(evaluations: Sequence[Evaluation], reference: str = "analyti
     The reference's episodes are pooled over the evaluations: its F_max does not matter (it
     does not observe it), but its results must agree wherever it appears, and every policy is
     compared with it on the same episodes (both as :func:`compare` raises, ``ValueError``).
-    Raises ``ValueError`` as well if no evaluation has a policy other than the reference.
+    Raises ``ValueError`` as well if a policy other than the reference was evaluated without
+    a budget, or if no evaluation has a policy other than the reference.
     """
     reference_results: list[EpisodeResult] = []
     at_budget: dict[float, list[EpisodeResult]] = {}
@@ -102,8 +105,13 @@ def budget_response(evaluations: Sequence[Evaluation], reference: str = "analyti
         for r in evaluation.results:
             if r.policy == reference:
                 reference_results.append(r)
-            else:
-                at_budget.setdefault(evaluation.budget_n[(r.policy, r.peg_mm)], []).append(r)
+                continue
+            budget = evaluation.budget_n[(r.policy, r.peg_mm)]
+            if budget is None:
+                raise ValueError(f"{r.policy!r} on the {r.peg_mm} mm peg was evaluated without a "
+                                 f"force budget ({str(evaluation.path)!r}): give pih-gym "
+                                 "evaluate --env-kwargs force_budget_n=F")
+            at_budget.setdefault(budget, []).append(r)
     if not at_budget:
         raise ValueError(f"the evaluations have no policy other than the reference {reference!r}")
     levels = []
@@ -169,8 +177,9 @@ def plot(levels: Sequence[BudgetLevel], path: str | Path, reference: str = "anal
     plt = pyplot()
     pegs = sorted({r.peg_mm for level in levels for r in level.rows})
     fig, axes = plt.subplots(len(pegs), 3, figsize=(14.0, 3.8 * len(pegs)), squeeze=False)
-    budgets = [level.budget_n for level in levels]
     for row, peg in zip(axes, pegs, strict=True):
+        budgets = [level.budget_n for level in levels if any(g.peg_mm == peg
+                                                            for g in level.groups)]
         ref = next(r for r in levels[0].rows if r.policy == reference and r.peg_mm == peg)
         names = dict.fromkeys(g.group for level in levels for g in level.groups
                               if g.peg_mm == peg)
