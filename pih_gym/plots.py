@@ -21,6 +21,20 @@ def pyplot():
     return plt
 
 
+def legend_label(name: str, width: int = 40) -> str:
+    """``name`` if it has at most ``width`` characters, else its start and end around "…".
+
+    A sweep's trial names run to ~130 characters; a legend of them squeezes the axes to a
+    sliver. The end is kept longer than the start, since that is where ``seed<k>`` is.
+    """
+    if width < 5:
+        raise ValueError(f"legend width must be at least 5 characters, got {width}")
+    if len(name) <= width:
+        return name
+    tail = (width - 1) * 3 // 5
+    return f"{name[:width - 1 - tail]}…{name[len(name) - tail:]}"
+
+
 @dataclass(frozen=True)
 class InductionCurve:
     """One run of the induction experiment as :func:`plot_induction` draws it."""

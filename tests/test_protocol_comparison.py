@@ -9,13 +9,8 @@ import pytest
 
 from pih_gym.evaluation.grid import EpisodeResult
 from pih_gym.evaluation.report import write_results_csv
-from pih_gym.experiments.protocol_comparison import (
-    compare,
-    group_rows,
-    legend_label,
-    main,
-    short_name,
-)
+from pih_gym.experiments.protocol_comparison import compare, group_rows, main, short_name
+from pih_gym.plots import legend_label
 
 
 def episode(policy, k, success, time, peak, peg=20):

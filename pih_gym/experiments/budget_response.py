@@ -35,10 +35,10 @@ from pih_gym.experiments.protocol_comparison import (
     PolicyRow,
     compare,
     group_rows,
-    legend_label,
     parse_groups,
     short_name,
 )
+from pih_gym.plots import legend_label
 from pih_gym.sweep.stats import format_mean_ci
 
 

@@ -37,6 +37,7 @@ import numpy as np
 
 from pih_gym.evaluation.grid import EpisodeResult
 from pih_gym.evaluation.report import read_results_csv
+from pih_gym.plots import legend_label
 from pih_gym.sweep.stats import format_mean_ci, mean_ci
 
 FASTER_BY = 0.8
@@ -111,20 +112,6 @@ def short_name(policy: str, group: str) -> str:
         return policy
     match = re.search(r"seed(\d+)(?:/[^/]*)?$", policy)
     return f"{group} seed {match.group(1)}" if match else f"{group}: {policy}"
-
-
-def legend_label(name: str, width: int = 40) -> str:
-    """``name`` if it has at most ``width`` characters, else its start and end around "…".
-
-    A sweep's trial names run to ~130 characters; a legend of them squeezes the axes to a
-    sliver. The end is kept longer than the start, since that is where ``seed<k>`` is.
-    """
-    if width < 5:
-        raise ValueError(f"legend width must be at least 5 characters, got {width}")
-    if len(name) <= width:
-        return name
-    tail = (width - 1) * 3 // 5
-    return f"{name[:width - 1 - tail]}…{name[len(name) - tail:]}"
 
 
 def compare(results: Sequence[EpisodeResult], reference: str = "analytic",

@@ -126,13 +126,14 @@ def plot_curves(runs: Mapping[str, str | Path], path: str | Path, *, window: int
     """Success rate and return vs agent steps of each run (label → run dir) in one PNG:
     rolling mean of ``window`` training episodes (line) and the held-out evaluations (dots).
     ``baselines`` (label → success rate) are drawn as horizontal lines on the success panel."""
-    from pih_gym.plots import pyplot
+    from pih_gym.plots import legend_label, pyplot
 
     plt = pyplot()
     fig, (ax_success, ax_return) = plt.subplots(1, 2, figsize=(11, 5), layout="constrained")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for i, (label, run_dir) in enumerate(runs.items()):
+    for i, (name, run_dir) in enumerate(runs.items()):
         curves = load_curves(run_dir)
+        label = legend_label(name)
         color = colors[i % len(colors)]
         if curves.train_timesteps.size:
             ax_success.plot(curves.train_timesteps, rolling_mean(curves.train_success, window),
