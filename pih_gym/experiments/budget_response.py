@@ -170,8 +170,8 @@ def markdown(levels: Sequence[BudgetLevel], reference: str = "analytic") -> str:
 
 def plot(levels: Sequence[BudgetLevel], path: str | Path, reference: str = "analytic") -> Path:
     """Success rate, time ratio and p95 peak against F_max, a line per group (mean ± 95 % CI
-    over its members), a row of panels per peg; the reference's values dashed, the goal's time
-    ratio and the budget itself (p95 = F_max) dotted."""
+    over its members; each member thin), a row of panels per peg; the reference's values
+    dashed, the goal's time ratio and the budget itself (p95 = F_max) dotted."""
     from pih_gym.plots import pyplot
 
     plt = pyplot()
@@ -187,11 +187,19 @@ def plot(levels: Sequence[BudgetLevel], path: str | Path, reference: str = "anal
             points = [(level.budget_n, g) for level in levels for g in level.groups
                       if (g.group, g.peg_mm) == (name, peg)]
             x = [b for b, _ in points]
+            members = dict.fromkeys(r.policy for level in levels for r in level.rows
+                                    if (r.group, r.peg_mm) == (name, peg) and r.policy != name)
             for ax, field in zip(row, ("success_rate", "time_ratio", "peak_p95_n"), strict=True):
                 mean = [getattr(g, field)[0] for _, g in points]
                 half = [0.0 if math.isnan(h) else h for h in (getattr(g, field)[1]
                                                                for _, g in points)]
-                ax.errorbar(x, mean, yerr=half, marker="o", capsize=3, label=legend_label(name))
+                line = ax.errorbar(x, mean, yerr=half, marker="o", capsize=3,
+                                   label=legend_label(name))
+                for member in members:  # thin: each member, so a mean of fewer is visible
+                    mine = [(level.budget_n, r) for level in levels for r in level.rows
+                            if (r.policy, r.peg_mm) == (member, peg)]
+                    ax.plot([b for b, _ in mine], [getattr(r, field) for _, r in mine],
+                            color=line[0].get_color(), lw=0.8, alpha=0.4, marker=".")
         success, ratio, peak = row
         success.axhline(ref.success_rate, color="k", ls="--", lw=0.9, label=reference)
         success.set_ylim(-0.03, 1.03)
