@@ -33,6 +33,7 @@ from pih_gym.experiments.protocol_comparison import (
     FASTER_BY,
     GroupRow,
     PolicyRow,
+    add_comparison_arguments,
     compare,
     group_rows,
     parse_groups,
@@ -227,10 +228,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         description=__doc__.split("\n\n")[0])
     parser.add_argument("evaluations", nargs="+", type=Path,
                         help="--out directories of pih-gym evaluate (results.csv, command.json)")
-    parser.add_argument("--reference", default="analytic", help="the policy compared against")
-    parser.add_argument("--group", action="append", default=[], metavar="NAME=PATTERN",
-                        help="policies whose name matches PATTERN (fnmatch) form group NAME")
-    parser.add_argument("--out", type=Path, required=True)
+    add_comparison_arguments(parser)
     args = parser.parse_args(argv)
     groups = parse_groups(parser, args.group)
     try:

@@ -267,6 +267,15 @@ def plot(rows: Sequence[PolicyRow], path: Path, reference: str = "analytic") -> 
     return path
 
 
+def add_comparison_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--reference``, ``--group NAME=PATTERN`` (repeatable; :func:`parse_groups`) and
+    ``--out``, shared with :mod:`pih_gym.experiments.budget_response`."""
+    parser.add_argument("--reference", default="analytic", help="the policy compared against")
+    parser.add_argument("--group", action="append", default=[], metavar="NAME=PATTERN",
+                        help="policies whose name matches PATTERN (fnmatch) form group NAME")
+    parser.add_argument("--out", type=Path, required=True)
+
+
 def parse_groups(parser: argparse.ArgumentParser, items: Sequence[str]) -> dict[str, str]:
     """``--group NAME=PATTERN`` items as ``{NAME: PATTERN}`` (a malformed one: ``parser.error``)."""
     groups = {}
@@ -283,10 +292,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog="python -m pih_gym.experiments.protocol_comparison",
         description=__doc__.split("\n\n")[0])
     parser.add_argument("results", nargs="+", type=Path, help="results.csv of pih-gym evaluate")
-    parser.add_argument("--reference", default="analytic", help="the policy compared against")
-    parser.add_argument("--group", action="append", default=[], metavar="NAME=PATTERN",
-                        help="policies whose name matches PATTERN (fnmatch) form group NAME")
-    parser.add_argument("--out", type=Path, required=True)
+    add_comparison_arguments(parser)
     args = parser.parse_args(argv)
     groups = parse_groups(parser, args.group)
     results = []
