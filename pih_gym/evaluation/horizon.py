@@ -16,7 +16,6 @@ shorter horizon's peaks are at most these.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -25,7 +24,11 @@ from pathlib import Path
 import numpy as np
 
 from pih_gym.evaluation.grid import EpisodeResult
-from pih_gym.evaluation.report import read_results_csv, results_by_policy_and_peg
+from pih_gym.evaluation.report import (
+    read_results_csv,
+    resolved_configs,
+    results_by_policy_and_peg,
+)
 
 __all__ = ["HorizonRow", "evaluation_horizon_s", "horizon_markdown", "successes_by_horizon"]
 
@@ -86,10 +89,7 @@ def evaluation_horizon_s(out_dir: str | Path) -> float:
     """The episode horizon [s] an evaluation directory was run with (its ``command.json``:
     the resolved configs' ``max_episode_s``, which must agree)."""
     path = Path(out_dir) / "command.json"
-    if not path.is_file():
-        raise FileNotFoundError(f"{str(path)!r} not found: give the --out directory of a "
-                                f"pih-gym evaluate run")
-    configs = json.loads(path.read_text()).get("configs", {})
+    configs = resolved_configs(out_dir)
     horizons = {float(c["max_episode_s"]) for c in configs.values()}
     if len(horizons) != 1:
         raise ValueError(f"{str(path)!r} records {len(horizons)} different horizons "

@@ -11,6 +11,7 @@ one recorded episode (Fig. exp_res; by default the (−5, −5) mm location, fir
 from __future__ import annotations
 
 import csv
+import json
 import math
 import re
 from collections.abc import Iterable, Sequence
@@ -21,12 +22,22 @@ import numpy as np
 from pih_gym.evaluation.grid import CSV_COLUMNS, EpisodeResult
 
 __all__ = ["OUTPUT_PATTERNS", "check_output_dir", "earlier_outputs", "prepare_output_dir",
-           "read_results_csv", "summary_markdown", "summary_tables", "write_outputs",
-           "write_results_csv"]
+           "read_results_csv", "resolved_configs", "summary_markdown", "summary_tables",
+           "write_outputs", "write_results_csv"]
 
 OUTPUT_PATTERNS = ("results.csv", "summary.md", "command.json", "heatmaps.png", "heatmap_*.png",
                    "episode_*.png", "episode_*.csv")
 """The files an evaluation writes into its directory (``command.json``: ``pih-gym evaluate``)."""
+
+
+def resolved_configs(out_dir: str | Path) -> dict[str, dict]:
+    """The resolved config of every ``<policy>@<peg>mm`` an evaluation directory was run with
+    (its ``command.json``, written by ``pih-gym evaluate``); ``FileNotFoundError`` without one."""
+    path = Path(out_dir) / "command.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"{str(path)!r} not found: give the --out directory of a "
+                                f"pih-gym evaluate run")
+    return json.loads(path.read_text()).get("configs", {})
 
 
 def earlier_outputs(out_dir: str | Path) -> list[Path]:

@@ -28,7 +28,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from pih_gym.evaluation.grid import EpisodeResult
-from pih_gym.evaluation.report import read_results_csv
+from pih_gym.evaluation.report import read_results_csv, resolved_configs
 from pih_gym.experiments.protocol_comparison import (
     FASTER_BY,
     GroupRow,
@@ -72,12 +72,11 @@ def read_evaluation(out_dir: str | Path) -> Evaluation:
     results or the config has no ``force_budget_n``.
     """
     path = Path(out_dir)
-    for name in ("results.csv", "command.json"):
-        if not (path / name).is_file():
-            raise FileNotFoundError(f"{str(path / name)!r} not found: give the --out directory "
-                                    "of a pih-gym evaluate run")
+    if not (path / "results.csv").is_file():
+        raise FileNotFoundError(f"{str(path / 'results.csv')!r} not found: give the --out "
+                                "directory of a pih-gym evaluate run")
+    configs = resolved_configs(path)
     results = tuple(read_results_csv(path / "results.csv"))
-    configs = json.loads((path / "command.json").read_text()).get("configs", {})
     budgets = {}
     for policy, peg in dict.fromkeys((r.policy, r.peg_mm) for r in results):
         config = configs.get(f"{policy}@{peg}mm")
