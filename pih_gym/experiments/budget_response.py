@@ -35,12 +35,13 @@ from pih_gym.experiments.protocol_comparison import (
     PolicyRow,
     add_comparison_arguments,
     compare,
+    group_cells,
     group_rows,
+    number_or_dash,
     parse_groups,
     short_name,
 )
 from pih_gym.plots import legend_label
-from pih_gym.sweep.stats import format_mean_ci
 
 
 @dataclass(frozen=True)
@@ -122,10 +123,6 @@ def budget_response(evaluations: Sequence[Evaluation], reference: str = "analyti
     return levels
 
 
-def _number(value: float, digits: int) -> str:
-    return "—" if math.isnan(value) else f"{value:.{digits}f}"
-
-
 def markdown(levels: Sequence[BudgetLevel], reference: str = "analytic") -> str:
     """Per peg: the reference's row, every policy at every budget, then the groups' means."""
     lines = []
@@ -145,7 +142,7 @@ def markdown(levels: Sequence[BudgetLevel], reference: str = "analytic") -> str:
                     continue
                 lines.append(
                     f"| {short_name(r.policy, r.group)} | {level.budget_n:.0f} | "
-                    f"{r.inserted}/{r.episodes} | {_number(r.time_ratio, 2)} ({r.paired}) | "
+                    f"{r.inserted}/{r.episodes} | {number_or_dash(r.time_ratio, 2)} ({r.paired}) | "
                     f"{r.peak_median_n:.0f} / {r.peak_p95_n:.0f} / {r.peak_max_n:.0f} | "
                     f"{'yes' if r.peak_p95_n <= level.budget_n else 'no'} |")
         lines += ["", "Over each group's members (mean ± 95 % CI half-width); the goal on the "
@@ -157,13 +154,8 @@ def markdown(levels: Sequence[BudgetLevel], reference: str = "analytic") -> str:
             for g in level.groups:
                 if g.peg_mm != peg:
                     continue
-                marks = " / ".join("yes" if m else "no"
-                                   for m in (g.meets_success, g.meets_time, g.meets_peak))
-                lines.append(
-                    f"| {g.group} | {level.budget_n:.0f} | {g.members} | "
-                    f"{format_mean_ci(g.success_rate, 2)} (vs {g.reference_success_rate:.2f}) | "
-                    f"{format_mean_ci(g.time_ratio, 2)} | {format_mean_ci(g.peak_p95_n, 0)} "
-                    f"(vs {g.reference_peak_p95_n:.0f}) | {marks} |")
+                lines.append(f"| {g.group} | {level.budget_n:.0f} | {g.members} | "
+                             f"{group_cells(g)} |")
         lines.append("")
     return "\n".join(lines)
 

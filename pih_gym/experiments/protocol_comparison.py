@@ -194,8 +194,19 @@ def group_rows(rows: Sequence[PolicyRow], reference: str = "analytic") -> list[G
     return out
 
 
-def _number(value: float, digits: int) -> str:
+def number_or_dash(value: float, digits: int) -> str:
+    """``value`` at ``digits`` decimals, ``—`` when it is NaN."""
     return "—" if math.isnan(value) else f"{value:.{digits}f}"
+
+
+def group_cells(g: GroupRow) -> str:
+    """A group table's cells from the success rate to the goal's marks (mean ± CI half-width,
+    the reference's values in brackets), as both comparison commands print them."""
+    marks = " / ".join("yes" if ok else "no" for ok in (g.meets_success, g.meets_time,
+                                                        g.meets_peak))
+    return (f"{format_mean_ci(g.success_rate, 2)} (vs {g.reference_success_rate:.2f}) | "
+            f"{format_mean_ci(g.time_ratio, 2)} | {format_mean_ci(g.peak_p95_n, 0)} "
+            f"(vs {g.reference_peak_p95_n:.0f}) | {marks}")
 
 
 def markdown(rows: Sequence[PolicyRow], groups: Sequence[GroupRow],
@@ -209,11 +220,11 @@ def markdown(rows: Sequence[PolicyRow], groups: Sequence[GroupRow],
                   "|---|---|---|---|---|---|"]
         for r in (r for r in rows if r.peg_mm == peg):
             times = ("—" if r.policy == reference else
-                     f"{_number(r.time_s, 2)} vs {_number(r.reference_time_s, 2)}")
+                     f"{number_or_dash(r.time_s, 2)} vs {number_or_dash(r.reference_time_s, 2)}")
             lines.append(
                 f"| {short_name(r.policy, r.group)} | {r.inserted}/{r.episodes} | {times} | "
                 f"{r.paired if r.policy != reference else '—'} | "
-                f"{'—' if r.policy == reference else _number(r.time_ratio, 2)} | "
+                f"{'—' if r.policy == reference else number_or_dash(r.time_ratio, 2)} | "
                 f"{r.peak_median_n:.0f} / {r.peak_p95_n:.0f} / {r.peak_max_n:.0f} |")
         lines.append("")
     if groups:
@@ -222,13 +233,7 @@ def markdown(rows: Sequence[PolicyRow], groups: Sequence[GroupRow],
                   f"success ≥ {reference} / time ≤ {FASTER_BY} / p95 ≤ {reference} |",
                   "|---|---|---|---|---|---|---|"]
         for g in groups:
-            marks = " / ".join("yes" if ok else "no"
-                               for ok in (g.meets_success, g.meets_time, g.meets_peak))
-            lines.append(
-                f"| {g.group} | {g.peg_mm} mm | {g.members} | "
-                f"{format_mean_ci(g.success_rate, 2)} (vs {g.reference_success_rate:.2f}) | "
-                f"{format_mean_ci(g.time_ratio, 2)} | {format_mean_ci(g.peak_p95_n, 0)} "
-                f"(vs {g.reference_peak_p95_n:.0f}) | {marks} |")
+            lines.append(f"| {g.group} | {g.peg_mm} mm | {g.members} | {group_cells(g)} |")
         lines += ["", "The goal is judged on the CI's unfavourable end (the lower end of the "
                   "success rate, the upper ends of the time ratio and the p95 peak)."]
     return "\n".join(lines) + "\n"
