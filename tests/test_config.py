@@ -235,7 +235,7 @@ def _override_each_leaf():
 
 def test_the_tree_has_the_fields_this_test_knows():
     leaves = _leaves(_default())
-    assert len(leaves) == 74
+    assert len(leaves) == 78
     assert ("controller", "joint", "filter_cutoff_hz") in leaves  # two levels down
     assert set(CHANGED_VALUE) <= set(leaves)
 

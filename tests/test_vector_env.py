@@ -38,6 +38,9 @@ def _assert_info_equal(vector_info: dict, i: int, info: dict, where: str) -> Non
     {**SHORT, "observe_velocity": True, "observe_stiffness": True, "friction": 0.3},
     # a new plant at every reset: the batch's PlantBatch must rebind to it
     {**SHORT, "clearance_range_m": (2e-5, 8e-5), "friction_range": (0.2, 0.5)},
+    # the slide term reads each row's tip (every step counts as in contact, no allowance)
+    {**SHORT, "reward_slide": 1000.0, "reward_slide_speed_m_s": 0.0,
+     "reward_slide_contact_force_n": 0.0},
 ])
 def test_batch_equals_separate_envs_bitwise_over_episodes_with_autoreset(kwargs):
     n, seed = 3, 11

@@ -66,6 +66,23 @@ class RewardConfig:
     """The most the ``over_budget`` term charges in one episode (reward units). With
     ``budget × budget_excess_cap`` and the time cost it must stay below ``failure`` where
     leaving the hole must never pay."""
+    slide: float = 0.0
+    """Per metre the tip slides laterally in contact beyond ``slide_speed_m_s`` (what the
+    robot knows: the tip position from the measured joints, in contact when the step's peak
+    measured force exceeds ``slide_contact_force_n``): a step that moves the tip Δ in the
+    horizontal plane pays ``slide × max(0, Δ − slide_speed_m_s × dt)``, the episode's total
+    bounded by ``slide_bound``. The budget terms charge an impact after it happened; the
+    learned policies' impacts come from crossing the hole at 20–100 mm/s, where the analytic
+    design slides at ~1 mm/s (``docs/learned/offdiag_gentle``), and this charges the speed
+    itself. 0: off."""
+    slide_speed_m_s: float = 0.005
+    """The lateral speed in contact [m/s] the ``slide`` term allows without cost."""
+    slide_contact_force_n: float = 5.0
+    """A step counts as in contact for the ``slide`` term when its peak measured tip force
+    exceeds this [N] (the sensor's noise is 0.05 N)."""
+    slide_bound: float = 25.0
+    """The most the ``slide`` term charges in one episode (reward units); with the other
+    bounded costs it must stay below ``failure`` where leaving the hole must never pay."""
     budget_excess_shape: str = "capped"
     """How the relative excess e = (peak − F_max) / F_max is charged, both bounded by
     ``budget_excess_cap`` c: ``"capped"``, min(c, e): every peak beyond F_max × (1 + c) costs

@@ -24,7 +24,8 @@ depth to the success depth), ``success``, ``force`` (measured peak above a thres
 ``force_budget_n``: the growth of the episode's measured peak force beyond it, relative to it
 and bounded, so an episode pays once for its highest peak, not for the time spent near it),
 ``over_budget`` (off by default: each step's peak beyond the budget, the episode's total
-bounded).
+bounded), ``slide`` (off by default: the tip's lateral travel in contact beyond an allowed
+speed, from the measured joints and force; the episode's total bounded).
 
 Termination: success (tip ≥ ``success_depth_m`` into the true hole), failure (measured
 force, averaged over the agent step, above ``max_force_n``; physics divergence —
@@ -55,7 +56,8 @@ _WRENCH_SCALE = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
 _POSE_SCALE = np.array([0.01, 0.01, 0.01, 0.05, 0.05, 0.05])
 _TWIST_SCALE = np.array([0.05, 0.05, 0.05, 0.5, 0.5, 0.5])
 _UPPER = np.triu_indices(6)
-REWARD_TERMS = ("progress", "success", "force", "time", "failure", "budget", "over_budget")
+REWARD_TERMS = ("progress", "success", "force", "time", "failure", "budget", "over_budget",
+                "slide")
 FORCE_BUDGET_SCALE_N = 100.0
 """The force budget's observation is F_max / this."""
 
@@ -212,6 +214,8 @@ class PegInHoleEnv(gym.Env):
         self._approach = VerticalApproach(start, self._start_rotation, self._nominal_hole[2],
                                           cfg.command_depth_m, cfg.approach_speed_m_s, 0.0)
         self.loop.set_approach(self._approach, self._t0)
+        if cfg.reward.slide > 0.0:
+            self._slide_from = self._tip_pose()[0][:2]
         depth, lateral = self._tip_in_hole()
         self._distance = self._distance_to_goal(depth, lateral)
         return self._observation(), self._info(depth, lateral)
@@ -265,6 +269,7 @@ class PegInHoleEnv(gym.Env):
             "failure": -w.failure * float(failure and not success),
             "budget": -w.budget * (self._budget_excess() - excess_before),
             "over_budget": -self._over_budget_charge(peak_force),
+            "slide": -self._slide_charge(peak_force),
         }
         self._distance = distance
         self._succeeded = self._succeeded or success
@@ -312,6 +317,8 @@ class PegInHoleEnv(gym.Env):
         self._budget = self.config.force_budget_n
         self._over_budget_steps = 0
         self._over_budget_paid = 0.0
+        self._slide_from = np.zeros(2)
+        self._slide_paid = 0.0
         self._succeeded = False
         self._diverged = False
         self._success_time: float | None = None
@@ -341,6 +348,24 @@ class PegInHoleEnv(gym.Env):
         charge = min(w.over_budget * self._charged_excess(peak_force),
                      w.over_budget_bound - self._over_budget_paid)
         self._over_budget_paid += charge
+        return charge
+
+    def _slide_charge(self, peak_force: float) -> float:
+        """The ``slide`` term's cost of the step that just ran, with measured peak
+        ``peak_force`` [N] (≥ 0; 0 when the term is off, out of contact, within the allowed
+        speed, or once the episode has paid ``reward.slide_bound``). The travel is that of the
+        tip position the robot computes from its measured joints, in the horizontal plane."""
+        w = self.config.reward
+        if w.slide == 0.0:
+            return 0.0
+        position = self._tip_pose()[0][:2]
+        travel = float(np.linalg.norm(position - self._slide_from))
+        self._slide_from = position
+        if peak_force <= w.slide_contact_force_n:
+            return 0.0
+        excess = max(0.0, travel - w.slide_speed_m_s * self.config.agent_period_s)
+        charge = min(w.slide * excess, w.slide_bound - self._slide_paid)
+        self._slide_paid += charge
         return charge
 
     def _episode_force_budget(self, options: dict[str, Any],
