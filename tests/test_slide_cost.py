@@ -30,7 +30,8 @@ def _env_at(positions, **kwargs) -> PegInHoleEnv:
     """An env reset with the slide term on, whose measured tip then goes through
     ``positions`` (the first is where the reset leaves it; the observation is stubbed, so
     only the slide term reads the tip)."""
-    env = PegInHoleEnv(**{"reward_slide": 1000.0, **kwargs}, **SHORT)
+    env = PegInHoleEnv(**{"reward_slide": 1000.0, "reward_slide_speed_m_s": 0.005, **kwargs},
+                       **SHORT)
     env.reset(seed=0)
     _place_tip(env, positions)
     return env

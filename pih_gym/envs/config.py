@@ -72,11 +72,13 @@ class RewardConfig:
     measured force exceeds ``slide_contact_force_n``): a step that moves the tip Δ in the
     horizontal plane pays ``slide × max(0, Δ − slide_speed_m_s × dt)``, the episode's total
     bounded by ``slide_bound``. The budget terms charge an impact after it happened; the
-    learned policies' impacts come from crossing the hole at 20–100 mm/s, where the analytic
-    design slides at ~1 mm/s (``docs/learned/offdiag_gentle``), and this charges the speed
-    itself. 0: off."""
-    slide_speed_m_s: float = 0.005
-    """The lateral speed in contact [m/s] the ``slide`` term allows without cost."""
+    learned policies' worst impacts come as they cross the hole fast
+    (``docs/learned/offdiag_gentle``), and this charges the speed itself. 0: off."""
+    slide_speed_m_s: float = 0.010
+    """The lateral speed in contact [m/s] the ``slide`` term allows without cost. Over the
+    paper grid the analytic design's travel beyond 10 mm/s is a third of a learned policy's;
+    beyond 5 mm/s its long slides cost as much as the policy's fast ones
+    (``training/sweeps/ppo_offdiag_slide.yaml``)."""
     slide_contact_force_n: float = 5.0
     """A step counts as in contact for the ``slide`` term when its peak measured tip force
     exceeds this [N] (the sensor's noise is 0.05 N)."""

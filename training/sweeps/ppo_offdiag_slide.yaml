@@ -2,16 +2,18 @@
 # same env, force budget range, warm start, budget terms and PPO settings; its comments and
 # ppo_offdiag_gentle's say why each is what it is) with the lateral speed in contact charged.
 #
-# The impacts sweep's policies win their time by sliding over the hole at 20-100 mm/s and
-# dropping in at 7-14 mm/s; the drop and the overshoot are their peaks (p95 ~2x the analytic
-# design's, docs/learned/offdiag_gentle/). The analytic design slides at ~1 mm/s (median
-# 0.4 mm/s, p99 7.5 mm/s from 5 mm off the hole). The budget terms charge an impact once it
-# happened; reward.slide charges the speed that causes it, from what the robot knows (the tip
-# from its measured joints, contact from its measured force): 1000 per metre of travel in
-# contact beyond 5 mm/s (0.25 mm per agent step), at most 25 per episode. Sliding 5 mm at
-# 50 mm/s costs ~4.5; at 5 mm/s it is free and takes 1 s, so the goal's 20 % of time is still
-# there to win (the design takes ~10 s where both insert). A failure costs 100, more than
-# staying ever can: 25 (budget) + 25 (over budget) + 25 (slide) + 3 (time).
+# The impacts sweep's policies win their time by sliding over the hole fast; their worst peaks
+# come as they cross it (20-100 mm/s at the tick, landings.py) and drop in (p95 ~2x the analytic
+# design's, docs/learned/offdiag_gentle/). The budget terms charge an impact once it happened;
+# reward.slide charges the speed that causes it, from what the robot knows (the tip from its
+# measured joints, contact from its measured force). Measured over the agent step (20 Hz) on
+# the paper grid (one 15 s episode per location, seed 7), the tip's travel in contact beyond
+# 5 / 10 / 15 mm/s sums to 18.6 / 2.7 / 0.9 mm for the analytic design and 18.6 / 7.7 / 3.2 mm
+# for impacts seed 0: at 5 mm/s the design's long slides cost as much as the policy's fast ones,
+# so the allowance is 10 mm/s, where the policy pays about three times the design. At 3000 per
+# metre that is ~2.6 per episode for the policy as it is, ~0.9 for the design, at most 25. A
+# failure costs 100, more than staying ever can: 25 (budget) + 25 (over budget) + 25 (slide)
+# + 3 (time).
 #
 #   pih-gym sweep training/sweeps/ppo_offdiag_slide.yaml --out sweeps/ppo_offdiag_slide
 #   pih-gym sweep-report sweeps/ppo_offdiag_slide
@@ -32,7 +34,7 @@ envs:
              observe_force_budget: true, reward_force: 0.0, reward_failure: 100.0,
              reward_budget_excess_shape: saturating, reward_budget_excess_cap: 1.25,
              reward_over_budget: 5.0, reward_over_budget_bound: 25.0,
-             reward_slide: 1000.0, reward_slide_speed_m_s: 0.005, reward_slide_bound: 25.0}
+             reward_slide: 3000.0, reward_slide_speed_m_s: 0.010, reward_slide_bound: 25.0}
 seeds: 3
 total_timesteps: 300000
 resources: {cpus: 2}         # the default subproc-batched layout: one worker per CPU
