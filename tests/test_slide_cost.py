@@ -89,8 +89,9 @@ def test_a_bad_slide_setting_is_refused_by_name(name, value):
 
 def test_in_a_real_episode_the_charge_is_the_measured_travel_beyond_the_allowance():
     """The analytic design from 5 mm off the hole: the approach in free space pays nothing,
-    and every charged step pays 1000 × (travel − 0.25 mm), the travel read from the
-    observation's tip position (what the robot computes from its joints)."""
+    every charged step pays 1000 × (travel − 0.05 mm) (1 mm/s over 50 ms), the travel read
+    from the observation's tip position (what the robot computes from its joints), and no step
+    within the allowance pays."""
     env = PegInHoleEnv(reward_slide=1000.0, reward_slide_speed_m_s=0.001, max_episode_s=4.0)
     policy = baseline_policy("analytic", env.config)
     observation, _ = env.reset(seed=3, options={"hole_offset": (0.005, 0.0)})
@@ -111,4 +112,5 @@ def test_in_a_real_episode_the_charge_is_the_measured_travel_beyond_the_allowanc
     assert charged.sum() >= 3  # the designed cross term slides the tip toward the hole
     assert charges[charged] == pytest.approx(1000.0 * (travels[charged] - allowance),
                                              abs=1e-4)  # float32 observation
-    assert np.all(charges[~charged & ~free] >= 0.0)
+    assert np.all(charges[travels < allowance - 1e-6] == 0.0)
+    assert (travels < allowance - 1e-6).sum() >= 3  # the check above is not empty
