@@ -18,7 +18,7 @@ import argparse
 import numpy as np
 
 from pih_gym.envs.peg_in_hole import PegInHoleEnv
-from pih_gym.policies import baseline_policy, load_policy, policy_env_kwargs
+from pih_gym.policies import load_policy, policy_env_kwargs
 
 ALLOWANCES_M_S = (0.005, 0.010, 0.015, 0.020)
 MEASURE = {"reward_slide": 1000.0, "reward_slide_speed_m_s": 0.0, "reward_slide_bound": 1e9,
@@ -26,13 +26,8 @@ MEASURE = {"reward_slide": 1000.0, "reward_slide_speed_m_s": 0.0, "reward_slide_
 
 
 def make(policy: str):
-    """The env (the policy's own observation settings, the measuring slide term) and policy."""
-    if policy == "analytic":
-        env = PegInHoleEnv(force_budget_n=150.0, observe_force_budget=True, **MEASURE)
-        return env, baseline_policy("analytic", env.config)
-    kwargs = {k: v for k, v in policy_env_kwargs(policy).items()
-              if not k.startswith("reward") and k != "force_budget_range_n"}
-    env = PegInHoleEnv(**{**kwargs, **MEASURE})
+    """The env (the policy's own interface settings, the measuring slide term) and policy."""
+    env = PegInHoleEnv(**{**policy_env_kwargs(policy), **MEASURE})
     return env, load_policy(policy, env)
 
 
