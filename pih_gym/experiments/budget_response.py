@@ -179,17 +179,18 @@ def plot(levels: Sequence[BudgetLevel], path: str | Path, reference: str = "anal
             points = [(level.budget_n, g) for level in levels for g in level.groups
                       if (g.group, g.peg_mm) == (name, peg)]
             x = [b for b, _ in points]
-            members = dict.fromkeys(r.policy for level in levels for r in level.rows
-                                    if (r.group, r.peg_mm) == (name, peg) and r.policy != name)
+            members: dict[str, list] = {}  # each member's (budget, row), budget by budget
+            for level in levels:
+                for r in level.rows:
+                    if (r.group, r.peg_mm) == (name, peg) and r.policy != name:
+                        members.setdefault(r.policy, []).append((level.budget_n, r))
             for ax, field in zip(row, ("success_rate", "time_ratio", "peak_p95_n"), strict=True):
                 mean = [getattr(g, field)[0] for _, g in points]
                 half = [0.0 if math.isnan(h) else h for h in (getattr(g, field)[1]
                                                                for _, g in points)]
                 line = ax.errorbar(x, mean, yerr=half, marker="o", capsize=3,
                                    label=legend_label(name))
-                for member in members:  # thin: each member, so a mean of fewer is visible
-                    mine = [(level.budget_n, r) for level in levels for r in level.rows
-                            if (r.policy, r.peg_mm) == (member, peg)]
+                for mine in members.values():  # thin: each member, so a mean of fewer shows
                     ax.plot([b for b, _ in mine], [getattr(r, field) for _, r in mine],
                             color=line[0].get_color(), lw=0.8, alpha=0.4, marker=".")
         success, ratio, peak = row
