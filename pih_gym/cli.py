@@ -254,7 +254,10 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
         "--any-peg is given. An --out holding an earlier evaluation is refused (or --overwrite).")
     evaluation.add_argument("--policy", nargs="+", default=["analytic", "rcc"],
                             metavar="NAME|MODEL.zip",
-                            help=f"baselines ({', '.join(BASELINES)}) or saved SB3 models")
+                            help=f"baselines ({', '.join(BASELINES)}; the analytic and symmetric "
+                                 "designs for another delta_set as e.g. "
+                                 "analytic:delta_set_mm=7), shipped models by name, or "
+                                 "saved SB3 models")
     evaluation.add_argument("--peg", type=int, nargs="+", default=[20, 30],
                             choices=sorted(PEG_ENV_IDS), help="peg diameters [mm]")
     evaluation.add_argument("--any-peg", action="store_true",

@@ -46,9 +46,10 @@ from pih_gym.envs.config import PegInHoleConfig
 from pih_gym.execution import set_torch_threads
 
 __all__ = [
-    "BASELINES", "DEFAULT_DELTA_SET_M", "POLICY_MODES", "SB3Policy", "StiffnessPolicy",
-    "SymmetricCoupling", "analytic_stiffness", "baseline_policy", "diagonal_zero_stiffness",
-    "is_baseline", "load_policy", "policy_action_mode", "policy_env_kwargs", "rcc_stiffness",
+    "BASELINES", "DEFAULT_DELTA_SET_M", "DESIGN_PARAMETERS", "POLICY_MODES", "SB3Policy",
+    "StiffnessPolicy", "SymmetricCoupling", "analytic_stiffness", "baseline_policy",
+    "diagonal_zero_stiffness", "is_baseline", "load_policy", "parse_baseline",
+    "policy_action_mode", "policy_env_kwargs", "rcc_stiffness",
     "symmetric_coupling_for_compliance", "symmetric_design", "symmetric_stiffness",
 ]
 
@@ -60,6 +61,49 @@ POLICY_MODES: dict[str, str] = {
 }
 """Action mode the evaluation uses for each baseline by default. The physics are the same in
 every mode; only the action → K mapping differs."""
+
+DESIGN_PARAMETERS: dict[str, dict[str, tuple[str, float]]] = {
+    "analytic": {"delta_set_mm": ("delta_set_m", 1e-3)},
+    "symmetric": {"delta_set_mm": ("delta_set_m", 1e-3)},
+}
+"""Per baseline, the parameters its name may carry (:func:`parse_baseline`): name parameter →
+(the design's keyword, the factor from the name's unit to the keyword's)."""
+
+
+def parse_baseline(name: str) -> tuple[str, dict[str, float]]:
+    """A baseline name and its design keywords: ``"analytic"`` → ``("analytic", {})``,
+    ``"analytic:delta_set_mm=7"`` → ``("analytic", {"delta_set_m": 0.007})``.
+
+    Parameters follow the first ``:`` as ``key=value`` separated by commas; the keys of a baseline
+    are those of :data:`DESIGN_PARAMETERS` (δ_set in mm for ``analytic`` and ``symmetric``; the
+    others take none), each value a finite number > 0. Raises ``ValueError`` naming the bad part.
+    """
+    base, sep, rest = str(name).partition(":")
+    if base not in BASELINES:
+        raise ValueError(f"unknown baseline {base!r}; choose from {sorted(BASELINES)}")
+    if not sep:
+        return base, {}
+    allowed = DESIGN_PARAMETERS.get(base, {})
+    if not allowed:
+        raise ValueError(f"baseline {base!r} takes no parameters, got {name!r}")
+    kwargs: dict[str, float] = {}
+    for part in rest.split(","):
+        key, eq, text = part.partition("=")
+        if not eq or key.strip() not in allowed:
+            raise ValueError(f"baseline {name!r}: {part!r} is not key=value with a key of "
+                             f"{sorted(allowed)} (e.g. {base}:{next(iter(allowed))}=7)")
+        try:
+            value = float(text)
+        except ValueError:
+            value = float("nan")
+        if not np.isfinite(value) or value <= 0.0:
+            raise ValueError(f"baseline {name!r}: {key.strip()} must be a finite number > 0, "
+                             f"got {text!r}")
+        keyword, factor = allowed[key.strip()]
+        if keyword in kwargs:
+            raise ValueError(f"baseline {name!r} gives {key.strip()} twice")
+        kwargs[keyword] = value * factor
+    return base, kwargs
 
 
 def _batched(action: np.ndarray, observation: Any) -> np.ndarray:
@@ -101,15 +145,15 @@ class StiffnessPolicy:
 
 
 def baseline_policy(name: str, config: PegInHoleConfig, **design_kwargs: Any) -> StiffnessPolicy:
-    """A baseline by name (:data:`BASELINES`) for the env config; ``design_kwargs`` go to the
-    design (``delta_set_m`` for ``analytic`` and ``symmetric``)."""
-    if name not in BASELINES:
-        raise ValueError(f"unknown baseline {name!r}; choose from {sorted(BASELINES)}")
-    stiffness = BASELINES[name](config, **design_kwargs)
+    """A baseline by name (:data:`BASELINES`, with parameters as in :func:`parse_baseline`) for
+    the env config; ``design_kwargs`` go to the design on top of the name's (``delta_set_m`` for
+    ``analytic`` and ``symmetric``)."""
+    base, named = parse_baseline(name)
+    stiffness = BASELINES[base](config, **{**named, **design_kwargs})
     try:
         return StiffnessPolicy(name, stiffness, config)
     except ValueError as exc:
-        mode = POLICY_MODES[name]
+        mode = POLICY_MODES[base]
         raise ValueError(f"{exc}; make the env with action_mode={mode!r} (gym.make(env_id, "
                          f"action_mode={mode!r}), or gym.make(env_id, "
                          f"**policy_env_kwargs({name!r})))") from exc
@@ -137,7 +181,9 @@ class SB3Policy:
 
 
 def is_baseline(name_or_path: str | Path) -> bool:
-    return str(name_or_path) in BASELINES
+    """Whether a policy names a baseline (:data:`BASELINES`), with or without parameters
+    (``analytic:delta_set_mm=7``; :func:`parse_baseline` checks them)."""
+    return str(name_or_path).partition(":")[0] in BASELINES
 
 
 def _model_path(name_or_path: str | Path) -> Path:
@@ -157,9 +203,10 @@ def _model_path(name_or_path: str | Path) -> Path:
 
 def policy_env_kwargs(name_or_path: str | Path) -> dict[str, Any]:
     """Env keyword arguments a policy needs: ``{"action_mode": POLICY_MODES[name]}`` for a
-    baseline; for a saved model the contents of ``env_kwargs.json`` beside it (if any)."""
+    baseline (its parameters checked, :func:`parse_baseline`); for a saved model the contents
+    of ``env_kwargs.json`` beside it (if any)."""
     if is_baseline(name_or_path):
-        return {"action_mode": POLICY_MODES[str(name_or_path)]}
+        return {"action_mode": POLICY_MODES[parse_baseline(str(name_or_path))[0]]}
     return read_env_kwargs(_model_path(name_or_path))
 
 

@@ -21,6 +21,7 @@ from pih_gym.evaluation import (
     GRIDS,
     episode_seed,
     evaluate,
+    policy_label,
     read_results_csv,
     write_outputs,
 )
@@ -30,7 +31,10 @@ from pih_gym.policies import (
     SB3Policy,
     StiffnessPolicy,
     baseline_policy,
+    is_baseline,
     load_policy,
+    parse_baseline,
+    policy_env_kwargs,
     symmetric_coupling_for_compliance,
     symmetric_design,
 )
@@ -112,6 +116,47 @@ def test_analytic_policy_is_the_papers_design():
     off = k - np.diag(np.diag(k))
     off[st.X, st.RY] = off[st.Y, st.RX] = 0.0
     assert np.all(off == 0.0)
+
+
+@pytest.mark.parametrize("delta_set_mm", [3.0, 7.0])
+def test_a_named_delta_set_is_the_analytic_design_for_that_offset(delta_set_mm):
+    config = PegInHoleConfig()
+    policy = baseline_policy(f"analytic:delta_set_mm={delta_set_mm:g}", config)
+    designed = baseline_policy("analytic", config, delta_set_m=delta_set_mm * 1e-3)
+    np.testing.assert_array_equal(policy.stiffness, designed.stiffness)
+    paper = baseline_policy("analytic", config).stiffness
+    # eq. (equation_kinvyrx): a larger design offset gives a stronger cross term, same sign.
+    ratio = policy.stiffness[st.X, st.RY] / paper[st.X, st.RY]
+    assert (ratio > 1.0) == (delta_set_mm > 5.0) and ratio > 0.0
+    np.testing.assert_array_equal(np.diag(policy.stiffness), st.PAPER_DIAGONAL)
+    assert policy.name == f"analytic:delta_set_mm={delta_set_mm:g}"
+    assert parse_baseline(policy.name) == ("analytic", {"delta_set_m": delta_set_mm * 1e-3})
+
+
+def test_a_named_delta_set_runs_and_is_labelled_by_its_name():
+    name = "analytic:delta_set_mm=7"
+    assert is_baseline(name) and policy_label(name) == name
+    assert policy_env_kwargs(name) == {"action_mode": "offdiag"}
+    results = evaluate([name, "analytic"], pegs=(20,), locations=[(5.0, 0.0)], trials=1,
+                       env_kwargs=SHORT, progress=False, record_location=None)
+    assert [r.policy for r in results] == [name, "analytic"]
+    assert results[0].seed == results[1].seed
+    assert results[0].final_lateral_error_mm != results[1].final_lateral_error_mm
+
+
+@pytest.mark.parametrize(("name", "message"), [
+    ("analytic:delta_set_mm=-1", "delta_set_mm must be a finite number > 0, got '-1'"),
+    ("analytic:delta_set_mm=nan", "delta_set_mm must be a finite number > 0, got 'nan'"),
+    ("analytic:delta_set_mm=", "delta_set_mm must be a finite number > 0, got ''"),
+    ("analytic:delta=7", "'delta=7' is not key=value with a key of \\['delta_set_mm'\\]"),
+    ("analytic:delta_set_mm=7,delta_set_mm=6", "gives delta_set_mm twice"),
+    ("rcc:delta_set_mm=7", "baseline 'rcc' takes no parameters"),
+    ("analytic:delta_set_mm=100", "delta_set_m = 0.1"),
+])
+def test_a_bad_baseline_parameter_is_refused_by_name(name, message):
+    with pytest.raises(ValueError, match=message):
+        evaluate([name], pegs=(20,), locations=[(0.0, 0.0)], trials=1, env_kwargs=SHORT,
+                 progress=False)
 
 
 def test_rcc_policy_is_diagonal_with_stiff_rotation():
@@ -276,6 +321,7 @@ def test_cli_evaluate_writes_results_and_command(tmp_path, capsys):
 @pytest.mark.parametrize(("argv", "message"), [
     (["--policy", "nope"], "unknown policy 'nope'"),
     (["--policy", "runs/missing.zip"], "model file not found"),
+    (["--policy", "analytic:delta_set_mm=-2"], "delta_set_mm must be a finite number > 0"),
     (["--grid", "huge"], "invalid choice: 'huge'"),
     (["--env-kwargs", "no_such_option=1"], "unknown PegInHole option"),
 ])
