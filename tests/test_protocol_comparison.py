@@ -41,6 +41,26 @@ def test_time_ratio_is_on_the_episodes_both_insert_and_peaks_are_over_all():
     assert ppo.peak_p95_n == pytest.approx(np.percentile([50, 60, 70, 80, 90, 400], 95))
 
 
+def test_paired_peaks_are_both_policies_peaks_on_the_episodes_both_insert():
+    # Both insert episodes 0 and 1 (reference peaks 100, 110 N); the learner's 400 N comes at
+    # episode 5, an insertion the reference does not make, so it is left out.
+    rows = compare(reference() + learner("ppo_seed0", 6.0, [50, 60, 70, 80, 90, 400]))
+    ref, ppo = rows
+    assert ppo.paired_peak_median_n == pytest.approx(55.0)
+    assert ppo.paired_peak_p95_n == pytest.approx(np.percentile([50, 60], 95))
+    assert ppo.reference_paired_peak_median_n == pytest.approx(105.0)
+    assert ppo.reference_paired_peak_p95_n == pytest.approx(np.percentile([100, 110], 95))
+    assert ppo.paired_peak_p95_ratio == pytest.approx(59.5 / 109.5)
+    assert ppo.peak_p95_n > ref.peak_p95_n  # over all episodes it is the harsher
+    assert math.isnan(compare(reference() + learner("none", 6.0, [1.0] * 6, inserts=(5,)))[1]
+                      .paired_peak_p95_ratio)
+    summary = group_rows(compare(reference() + learner("ppo_seed0", 6.0, [50, 60, 70, 80, 90, 400])
+                                 + learner("ppo_seed1", 6.0, [100, 130, 70, 80, 90, 400]),
+                                 groups={"ppo": "ppo_seed*"}))
+    assert summary[0].members == 2 and summary[0].paired_peak_p95_ratio[0] == pytest.approx(
+        np.mean([59.5 / 109.5, 128.5 / 109.5]))
+
+
 def test_groups_average_over_seeds_and_judge_the_goal_on_the_ci_end():
     gentle = [60.0] * 6
     results = (reference() + learner("warm/seed0", 7.0, gentle, inserts=(0, 1, 2, 3, 4))

@@ -8,12 +8,17 @@ policy. Against a reference policy (default ``analytic``), per policy and peg:
 * ``time_ratio``: the mean insertion time over the episodes that both the policy and the
   reference insert, over the reference's mean on the same episodes (< 1: faster), with the
   number of those ``paired`` episodes;
-* the peak measured force over each episode, its median, p95 and max over all episodes [N].
+* the peak measured force over each episode, its median, p95 and max over all episodes [N];
+* the same peaks on the ``paired`` episodes only, the policy's and the reference's median and
+  p95 [N]: a policy that inserts where the reference fails adds insertions, each with its
+  drop into the hole, to its peaks over all episodes; on the paired episodes both made the
+  same insertions.
 
 Policies are put into groups by ``--group NAME=PATTERN`` (``fnmatch`` on the policy name, e.g.
 the training seeds of one configuration); a group gives the mean ± 95 % CI half-width over its
 members (Student t, :func:`pih_gym.sweep.stats.mean_ci`) of the success rate, the time ratio and
-the p95 peak, and the goal of the issue "Learned stiffness that beats the analytic design
+the p95 peak (and, beside the goal, the ratio of the p95 peaks on the paired episodes), and
+the goal of the issue "Learned stiffness that beats the analytic design
 gently", judged on the CI's unfavourable end: success rate ≥ the reference's, time ratio ≤ 0.8,
 p95 peak ≤ the reference's.
 
@@ -61,6 +66,19 @@ class PolicyRow:
     peak_median_n: float
     peak_p95_n: float
     peak_max_n: float
+    paired_peak_median_n: float
+    """Median of the policy's peaks over the paired episodes [N] (NaN if none)."""
+    paired_peak_p95_n: float
+    reference_paired_peak_median_n: float
+    """The reference's median peak over the same paired episodes [N]."""
+    reference_paired_peak_p95_n: float
+
+    @property
+    def paired_peak_p95_ratio(self) -> float:
+        """The policy's p95 peak over the paired episodes over the reference's (< 1: gentler
+        on the same insertions)."""
+        return self.paired_peak_p95_n / self.reference_paired_peak_p95_n if self.paired \
+            else math.nan
 
     @property
     def success_rate(self) -> float:
@@ -77,6 +95,8 @@ class GroupRow:
     success_rate: tuple[float, float]
     time_ratio: tuple[float, float]
     peak_p95_n: tuple[float, float]
+    paired_peak_p95_ratio: tuple[float, float]
+    """Mean ± CI of :attr:`PolicyRow.paired_peak_p95_ratio` (not part of the goal)."""
     reference_success_rate: float
     reference_peak_p95_n: float
     meets_success: bool
@@ -157,14 +177,24 @@ def compare(results: Sequence[EpisodeResult], reference: str = "analytic",
             ref_time = float(np.mean([ref[k].insertion_time_s for k in both])) if both \
                 else math.nan
             peaks = np.array([e.max_force_n for e in episodes.values()], dtype=float)
+            mine = np.array([episodes[k].max_force_n for k in both], dtype=float)
+            theirs = np.array([ref[k].max_force_n for k in both], dtype=float)
             rows.append(PolicyRow(
                 policy=name, group=group_of(name, groups), peg_mm=peg,
                 inserted=sum(e.success for e in episodes.values()), episodes=len(episodes),
                 paired=len(both), time_s=time, reference_time_s=ref_time,
                 time_ratio=time / ref_time if both else math.nan,
                 peak_median_n=float(np.median(peaks)), peak_p95_n=float(np.percentile(peaks, 95)),
-                peak_max_n=float(peaks.max())))
+                peak_max_n=float(peaks.max()),
+                paired_peak_median_n=_quantile(mine, 50), paired_peak_p95_n=_quantile(mine, 95),
+                reference_paired_peak_median_n=_quantile(theirs, 50),
+                reference_paired_peak_p95_n=_quantile(theirs, 95)))
     return rows
+
+
+def _quantile(values: np.ndarray, percent: float) -> float:
+    """``np.percentile`` of the values, NaN for none."""
+    return float(np.percentile(values, percent)) if values.size else math.nan
 
 
 def _ci_end(value: tuple[float, float], side: int) -> float:
@@ -184,9 +214,12 @@ def group_rows(rows: Sequence[PolicyRow], reference: str = "analytic") -> list[G
         ratios = [m.time_ratio for m in members if not math.isnan(m.time_ratio)]
         time = mean_ci(ratios) if ratios else (math.nan, math.nan)
         p95 = mean_ci([m.peak_p95_n for m in members])
+        paired = [m.paired_peak_p95_ratio for m in members if m.paired]
         out.append(GroupRow(
             group=key[0], peg_mm=key[1], members=len(members), success_rate=success,
-            time_ratio=time, peak_p95_n=p95, reference_success_rate=ref.success_rate,
+            time_ratio=time, peak_p95_n=p95,
+            paired_peak_p95_ratio=mean_ci(paired) if paired else (math.nan, math.nan),
+            reference_success_rate=ref.success_rate,
             reference_peak_p95_n=ref.peak_p95_n,
             meets_success=_ci_end(success, -1) >= ref.success_rate,
             meets_time=len(ratios) == len(members) and _ci_end(time, +1) <= FASTER_BY,
@@ -209,6 +242,15 @@ def group_cells(g: GroupRow) -> str:
             f"(vs {g.reference_peak_p95_n:.0f}) | {marks}")
 
 
+def paired_peaks(r: PolicyRow, reference: str = "analytic") -> str:
+    """``median / p95 vs median / p95`` of the peaks on the paired episodes, ``—`` for the
+    reference itself or without paired episodes."""
+    if r.policy == reference or not r.paired:
+        return "—"
+    return (f"{r.paired_peak_median_n:.0f} / {r.paired_peak_p95_n:.0f} vs "
+            f"{r.reference_paired_peak_median_n:.0f} / {r.reference_paired_peak_p95_n:.0f}")
+
+
 def markdown(rows: Sequence[PolicyRow], groups: Sequence[GroupRow],
              reference: str = "analytic") -> str:
     """The policy table per peg, then the group table with the goal."""
@@ -216,8 +258,9 @@ def markdown(rows: Sequence[PolicyRow], groups: Sequence[GroupRow],
     for peg in sorted({r.peg_mm for r in rows}):
         lines += [f"### {peg} mm peg", "",
                   f"| policy | inserted | time where both insert [s] (vs {reference}) "
-                  "| episodes | time ratio | peak median / p95 / max [N] |",
-                  "|---|---|---|---|---|---|"]
+                  "| episodes | time ratio | peak median / p95 / max [N] "
+                  f"| peak median / p95 where both insert [N] (vs {reference}) |",
+                  "|---|---|---|---|---|---|---|"]
         for r in (r for r in rows if r.peg_mm == peg):
             times = ("—" if r.policy == reference else
                      f"{number_or_dash(r.time_s, 2)} vs {number_or_dash(r.reference_time_s, 2)}")
@@ -225,15 +268,18 @@ def markdown(rows: Sequence[PolicyRow], groups: Sequence[GroupRow],
                 f"| {short_name(r.policy, r.group)} | {r.inserted}/{r.episodes} | {times} | "
                 f"{r.paired if r.policy != reference else '—'} | "
                 f"{'—' if r.policy == reference else number_or_dash(r.time_ratio, 2)} | "
-                f"{r.peak_median_n:.0f} / {r.peak_p95_n:.0f} / {r.peak_max_n:.0f} |")
+                f"{r.peak_median_n:.0f} / {r.peak_p95_n:.0f} / {r.peak_max_n:.0f} | "
+                f"{paired_peaks(r, reference)} |")
         lines.append("")
     if groups:
         lines += ["### Over each group's members (mean ± 95 % CI half-width)", "",
                   "| group | peg | members | success rate | time ratio | p95 peak [N] | goal: "
-                  f"success ≥ {reference} / time ≤ {FASTER_BY} / p95 ≤ {reference} |",
-                  "|---|---|---|---|---|---|---|"]
+                  f"success ≥ {reference} / time ≤ {FASTER_BY} / p95 ≤ {reference} "
+                  f"| p95 peak where both insert, over {reference}'s |",
+                  "|---|---|---|---|---|---|---|---|"]
         for g in groups:
-            lines.append(f"| {g.group} | {g.peg_mm} mm | {g.members} | {group_cells(g)} |")
+            lines.append(f"| {g.group} | {g.peg_mm} mm | {g.members} | {group_cells(g)} | "
+                         f"{format_mean_ci(g.paired_peak_p95_ratio, 2)} |")
         lines += ["", "The goal is judged on the CI's unfavourable end (the lower end of the "
                   "success rate, the upper ends of the time ratio and the p95 peak)."]
     return "\n".join(lines) + "\n"
@@ -315,7 +361,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     (args.out / "comparison.md").write_text(text)
     (args.out / "comparison.json").write_text(json.dumps(
         {"reference": args.reference, "inputs": [str(p) for p in args.results],
-         "groups": groups, "policies": [asdict(r) for r in rows],
+         "groups": groups,
+         "policies": [{**asdict(r), "paired_peak_p95_ratio": r.paired_peak_p95_ratio}
+                      for r in rows],
          "group_rows": [{**asdict(g), "meets_goal": g.meets_goal} for g in summary]},
         indent=2, default=float))
     plot(rows, args.out / "comparison.png", args.reference)
