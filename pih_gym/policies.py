@@ -19,6 +19,7 @@ batched observation ``(n, obs_dim)`` gives a batched action ``(n, act_dim)``.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -88,20 +89,20 @@ def parse_baseline(name: str) -> tuple[str, dict[str, float]]:
         raise ValueError(f"baseline {base!r} takes no parameters, got {name!r}")
     kwargs: dict[str, float] = {}
     for part in rest.split(","):
-        key, eq, text = part.partition("=")
-        if not eq or key.strip() not in allowed:
+        key, eq, text = (field.strip() for field in part.partition("="))
+        if not eq or key not in allowed:
             raise ValueError(f"baseline {name!r}: {part!r} is not key=value with a key of "
                              f"{sorted(allowed)} (e.g. {base}:{next(iter(allowed))}=7)")
         try:
             value = float(text)
         except ValueError:
-            value = float("nan")
-        if not np.isfinite(value) or value <= 0.0:
-            raise ValueError(f"baseline {name!r}: {key.strip()} must be a finite number > 0, "
+            value = math.nan
+        if not math.isfinite(value) or value <= 0.0:
+            raise ValueError(f"baseline {name!r}: {key} must be a finite number > 0, "
                              f"got {text!r}")
-        keyword, factor = allowed[key.strip()]
+        keyword, factor = allowed[key]
         if keyword in kwargs:
-            raise ValueError(f"baseline {name!r} gives {key.strip()} twice")
+            raise ValueError(f"baseline {name!r} gives {key} twice")
         kwargs[keyword] = value * factor
     return base, kwargs
 
