@@ -70,6 +70,19 @@ def test_paper_mode_starts_at_its_two_cross_terms():
     np.testing.assert_allclose(actions[0], config.initial_action(), atol=1e-6)
 
 
+def test_a_design_for_another_delta_set_is_a_warm_start_too():
+    config, model, venv = new_model("ppo", V0, initial_mean="analytic:delta_set_mm=6")
+    six = baseline_policy("analytic", env_config(V0, {}), delta_set_m=0.006).action
+    five = baseline_policy("analytic", env_config(V0, {})).action
+    np.testing.assert_allclose(config.initial_action(), six)
+    assert np.abs(six).max() > np.abs(five).max()  # a stronger design than the paper's
+    actions, _ = model.predict(np.zeros((1, *venv.observation_space.shape), np.float32),
+                               deterministic=True)
+    np.testing.assert_allclose(actions[0], six, atol=1e-6)
+    with pytest.raises(ValueError, match=r"delta_set_mm must be a finite number > 0"):
+        resolve_config("ppo", V0, overrides={"initial_mean": "analytic:delta_set_mm=0"})
+
+
 def test_bad_initial_means_are_refused_by_name():
     with pytest.raises(ValueError, match=r"initial_mean='symmetric'.*cannot be expressed"):
         resolve_config("ppo", V0, overrides={"initial_mean": "symmetric"})

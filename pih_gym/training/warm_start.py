@@ -1,8 +1,9 @@
 """Start a new policy's mean action at a baseline design's constant action.
 
 The hyperparameter ``initial_mean: analytic`` (any name of :data:`pih_gym.policies.BASELINES`
-the env's action mode can express) makes a new model's policy act, before its first update, as
-the design does, for every observation: the action layer's weights are zeroed and its bias is
+the env's action mode can express, with its parameters, e.g. ``analytic:delta_set_mm=6``)
+makes a new model's policy act, before its first update, as the design does, for every
+observation: the action layer's weights are zeroed and its bias is
 set to the design's action. The action space is unchanged (the env's own ``offdiag`` mode, say);
 only where the search starts moves. Exploration then perturbs the design instead of the zero K,
 which fails less often in ``offdiag`` (``docs/learned/offdiag_budget/``).
