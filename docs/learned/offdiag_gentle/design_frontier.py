@@ -75,13 +75,9 @@ def markdown(rows: list[PolicyRow]) -> str:
 
 def plot(rows: list[PolicyRow], path: Path) -> Path:
     """Per peg: time ratio and success rate against the p95 peak; the designs as a line."""
-    import matplotlib
+    from pih_gym.plots import legend_label, pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from pih_gym.plots import legend_label
-
+    plt = pyplot()
     pegs = sorted({r.peg_mm for r in rows})
     fig, axes = plt.subplots(2, len(pegs), figsize=(5.8 * len(pegs), 8.0), squeeze=False)
     palette = plt.rcParams["axes.prop_cycle"].by_key()["color"]
