@@ -37,8 +37,9 @@ from pih_gym.experiments.protocol_comparison import (
     compare,
     group_cells,
     group_rows,
-    number_or_dash,
+    outcome_cells,
     parse_groups,
+    peak_cells,
     short_name,
 )
 from pih_gym.plots import legend_label
@@ -131,7 +132,7 @@ def markdown(levels: Sequence[BudgetLevel], reference: str = "analytic") -> str:
         ref = next(r for r in levels[0].rows if r.policy == reference and r.peg_mm == peg)
         lines += [f"### {peg} mm peg", "",
                   f"{reference}: {ref.inserted}/{ref.episodes} inserted, peak median / p95 / "
-                  f"max {ref.peak_median_n:.0f} / {ref.peak_p95_n:.0f} / {ref.peak_max_n:.0f} N",
+                  f"max {peak_cells(ref)} N",
                   "",
                   "| policy | F_max [N] | inserted | time ratio (episodes) "
                   "| peak median / p95 / max [N] | p95 ≤ F_max |",
@@ -142,8 +143,7 @@ def markdown(levels: Sequence[BudgetLevel], reference: str = "analytic") -> str:
                     continue
                 lines.append(
                     f"| {short_name(r.policy, r.group)} | {level.budget_n:.0f} | "
-                    f"{r.inserted}/{r.episodes} | {number_or_dash(r.time_ratio, 2)} ({r.paired}) | "
-                    f"{r.peak_median_n:.0f} / {r.peak_p95_n:.0f} / {r.peak_max_n:.0f} | "
+                    f"{outcome_cells(r, reference)} | "
                     f"{'yes' if r.peak_p95_n <= level.budget_n else 'no'} |")
         lines += ["", "Over each group's members (mean ± 95 % CI half-width); the goal on the "
                   "CI's unfavourable end:", "",

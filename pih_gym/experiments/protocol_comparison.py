@@ -242,6 +242,18 @@ def group_cells(g: GroupRow) -> str:
             f"(vs {g.reference_peak_p95_n:.0f}) | {marks}")
 
 
+def peak_cells(r: PolicyRow) -> str:
+    """``median / p95 / max`` of the row's peaks over all its episodes [N]."""
+    return f"{r.peak_median_n:.0f} / {r.peak_p95_n:.0f} / {r.peak_max_n:.0f}"
+
+
+def outcome_cells(r: PolicyRow, reference: str = "analytic") -> str:
+    """``inserted/episodes | time ratio (paired) | peaks``, the ratio ``—`` for the reference:
+    the compact row of the budget and frontier tables."""
+    ratio = "—" if r.policy == reference else f"{number_or_dash(r.time_ratio, 2)} ({r.paired})"
+    return f"{r.inserted}/{r.episodes} | {ratio} | {peak_cells(r)}"
+
+
 def paired_peaks(r: PolicyRow, reference: str = "analytic") -> str:
     """``median / p95 vs median / p95`` of the peaks on the paired episodes, ``—`` for the
     reference itself or without paired episodes."""
@@ -268,8 +280,7 @@ def markdown(rows: Sequence[PolicyRow], groups: Sequence[GroupRow],
                 f"| {short_name(r.policy, r.group)} | {r.inserted}/{r.episodes} | {times} | "
                 f"{r.paired if r.policy != reference else '—'} | "
                 f"{'—' if r.policy == reference else number_or_dash(r.time_ratio, 2)} | "
-                f"{r.peak_median_n:.0f} / {r.peak_p95_n:.0f} / {r.peak_max_n:.0f} | "
-                f"{paired_peaks(r, reference)} |")
+                f"{peak_cells(r)} | {paired_peaks(r, reference)} |")
         lines.append("")
     if groups:
         lines += ["### Over each group's members (mean ± 95 % CI half-width)", "",

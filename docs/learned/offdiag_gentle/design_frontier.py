@@ -30,7 +30,7 @@ from pih_gym.experiments.protocol_comparison import (
     FASTER_BY,
     PolicyRow,
     compare,
-    number_or_dash,
+    outcome_cells,
     parse_groups,
 )
 from pih_gym.policies import DEFAULT_DELTA_SET_M, is_baseline, parse_baseline
@@ -51,24 +51,25 @@ def time_ratio(r: PolicyRow) -> float:
     return 1.0 if r.policy == REFERENCE else r.time_ratio
 
 
-def row_cells(r: PolicyRow) -> str:
-    ratio = "—" if r.policy == REFERENCE else f"{number_or_dash(r.time_ratio, 2)} ({r.paired})"
-    return (f"{r.inserted}/{r.episodes} | {ratio} | "
-            f"{r.peak_median_n:.0f} / {r.peak_p95_n:.0f} / {r.peak_max_n:.0f}")
+def designs_and_others(rows: list[PolicyRow], peg: int) -> tuple[list[PolicyRow],
+                                                                list[PolicyRow]]:
+    """The peg's analytic designs by δ_set, and its other policies in their order."""
+    mine = [r for r in rows if r.peg_mm == peg]
+    designs = sorted((r for r in mine if delta_set_mm(r.policy)),
+                     key=lambda r: delta_set_mm(r.policy))
+    return designs, [r for r in mine if delta_set_mm(r.policy) is None]
 
 
 def markdown(rows: list[PolicyRow]) -> str:
     lines = []
     for peg in sorted({r.peg_mm for r in rows}):
-        designs = sorted((r for r in rows if r.peg_mm == peg and delta_set_mm(r.policy)),
-                         key=lambda r: delta_set_mm(r.policy))
-        learned = [r for r in rows if r.peg_mm == peg and delta_set_mm(r.policy) is None]
+        designs, learned = designs_and_others(rows, peg)
         lines += [f"## {peg} mm peg", "",
                   "| policy | δ_set [mm] | inserted | time ratio (paired episodes) | "
                   "peak median / p95 / max [N] |", "|---|---|---|---|---|"]
-        lines += [f"| {r.policy} | {delta_set_mm(r.policy):g} | {row_cells(r)} |"
+        lines += [f"| {r.policy} | {delta_set_mm(r.policy):g} | {outcome_cells(r, REFERENCE)} |"
                   for r in designs]
-        lines += [f"| {r.policy} | — | {row_cells(r)} |" for r in learned]
+        lines += [f"| {r.policy} | — | {outcome_cells(r, REFERENCE)} |" for r in learned]
         lines.append("")
     return "\n".join(lines)
 
@@ -82,9 +83,7 @@ def plot(rows: list[PolicyRow], path: Path) -> Path:
     fig, axes = plt.subplots(2, len(pegs), figsize=(5.8 * len(pegs), 8.0), squeeze=False)
     palette = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for column, peg in enumerate(pegs):
-        mine = [r for r in rows if r.peg_mm == peg]
-        designs = sorted((r for r in mine if delta_set_mm(r.policy)),
-                         key=lambda r: delta_set_mm(r.policy))
+        designs, learned = designs_and_others(rows, peg)
         reference = next(r for r in designs if r.policy == REFERENCE)
         panels = ((axes[0, column], time_ratio, "time ratio where both insert (vs δ_set = 5 mm)"),
                   (axes[1, column], lambda r: r.success_rate, "success rate"))
@@ -96,7 +95,7 @@ def plot(rows: list[PolicyRow], path: Path) -> Path:
                 ax.annotate(f"{delta_set_mm(r.policy):g}", (x, y), textcoords="offset points",
                             xytext=(4, 4), fontsize=8)
             colours: dict[str, str] = {}
-            for r in (r for r in mine if delta_set_mm(r.policy) is None):
+            for r in learned:
                 colour = colours.setdefault(r.group, palette[len(colours) % len(palette)])
                 ax.scatter(r.peak_p95_n, value(r), color=colour, s=40, zorder=3,
                            label=(name if (name := legend_label(r.group))

@@ -24,14 +24,7 @@ import json
 from pathlib import Path
 
 from pih_gym.evaluation.report import read_results_csv
-from pih_gym.experiments.protocol_comparison import PolicyRow, compare, number_or_dash
-
-
-def cells(r: PolicyRow) -> str:
-    ratio = "—" if r.policy == "analytic" else \
-        f"{number_or_dash(r.time_ratio, 2)} ({r.paired})"
-    return (f"{r.inserted}/{r.episodes} | {ratio} | "
-            f"{r.peak_median_n:.0f} / {r.peak_p95_n:.0f} / {r.peak_max_n:.0f}")
+from pih_gym.experiments.protocol_comparison import compare, outcome_cells
 
 
 def main() -> None:
@@ -48,10 +41,10 @@ def main() -> None:
         seed = json.loads(command.read_text())["seed"] if command.is_file() else "?"
         trials = 1 + max(r.trial for r in results)
         label = f"`--seed {seed}`"
-        lines += [f"| {label} | {r.policy} | {cells(r)} |" for r in compare(results)]
+        lines += [f"| {label} | {r.policy} | {outcome_cells(r)} |" for r in compare(results)]
         pooled += [dataclasses.replace(r, trial=k * trials + r.trial) for r in results]
     everywhere = set.intersection(*({r.policy for r in results} for results in sets))
-    lines += [f"| the {len(sets)} sets pooled | {r.policy} | {cells(r)} |"
+    lines += [f"| the {len(sets)} sets pooled | {r.policy} | {outcome_cells(r)} |"
               for r in compare([r for r in pooled if r.policy in everywhere])]
     print("\n".join(lines))
 
