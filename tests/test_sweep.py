@@ -98,6 +98,26 @@ def test_yaml_exponents_without_a_dot_are_floats_and_example_files_load(tmp_path
         assert load_sweep(path).trials(), path
 
 
+def test_impacts_30mm_file_is_the_30mm_half_of_the_impacts_sweep():
+    """ppo_offdiag_impacts_30mm.yaml runs the 30 mm trials of ppo_offdiag_impacts.yaml alone:
+    the same trials (names, env kwargs, hyperparameters, seeds, budget, evaluation), so its
+    results sit beside the 20 mm half's; ppo_paper_impacts.yaml is that sweep's 20 mm half
+    with only the action mode changed."""
+    sweeps = REPO / "training" / "sweeps"
+    both = load_sweep(sweeps / "ppo_offdiag_impacts.yaml").trials()
+    only_30 = load_sweep(sweeps / "ppo_offdiag_impacts_30mm.yaml").trials()
+    assert [t.to_dict() for t in only_30] == \
+        [t.to_dict() for t in both if t.env_id == "pih_gym/PegInHole30-v0"]
+    assert len(only_30) == 6
+    paper = load_sweep(sweeps / "ppo_paper_impacts.yaml").trials()
+    offdiag_20 = [t for t in both if t.env_id == "pih_gym/PegInHole-v0"]
+    assert len(paper) == len(offdiag_20) == 6
+    for p, o in zip(paper, offdiag_20, strict=True):
+        assert p.env_kwargs == {**o.env_kwargs, "action_mode": "paper"}
+        assert (p.hyperparams, p.seed, p.total_timesteps, p.training, p.evaluation) == \
+            (o.hyperparams, o.seed, o.total_timesteps, o.training, o.evaluation)
+
+
 @pytest.mark.parametrize(("text", "message"), [
     ("algoritms: [ppo]", "unknown key(s) 'algoritms'"),
     ("algorithms: [dqn]", "unknown algorithm 'dqn'"),
