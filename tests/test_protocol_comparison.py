@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -9,7 +10,13 @@ import pytest
 
 from pih_gym.evaluation.grid import EpisodeResult
 from pih_gym.evaluation.report import write_results_csv
-from pih_gym.experiments.protocol_comparison import compare, group_rows, main, short_name
+from pih_gym.experiments.protocol_comparison import (
+    compare,
+    group_rows,
+    main,
+    pool_episode_sets,
+    short_name,
+)
 from pih_gym.plots import legend_label
 
 
@@ -116,6 +123,53 @@ def test_the_command_writes_tables_json_and_figure(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main([str(tmp_path / "missing.csv"), "--out", str(tmp_path / "o2")])
     assert "no results file" in capsys.readouterr().err
+
+
+def other_episodes(results, seed_offset=100):
+    """The same holes and trials, other episodes: another ``--seed``."""
+    return [dataclasses.replace(r, seed=r.seed + seed_offset) for r in results]
+
+
+def test_pooled_sets_keep_every_episode_once_and_only_the_policies_of_every_set():
+    first = reference() + learner("ppo", 6.0, [50, 60, 70, 80, 90, 400]) \
+        + learner("only_here", 5.0, [1.0] * 6)
+    second = other_episodes(reference() + learner("ppo", 8.0, [55, 65, 75, 85, 95, 900]))
+    pooled = pool_episode_sets([first, second])
+    assert {r.policy for r in pooled} == {"analytic", "ppo"}
+    assert sorted({r.trial for r in pooled}) == [0, 1, 2, 3]  # 2 trials per set, renumbered
+    ref, ppo = compare(pooled)
+    assert ref.episodes == ppo.episodes == 12 and ref.inserted == 8 and ppo.inserted == 8
+    assert ppo.paired == 4 and ppo.time_ratio == pytest.approx(0.7)  # 6 s and 8 s vs 10 s
+    assert ppo.peak_p95_n == pytest.approx(np.percentile(
+        [50, 60, 70, 80, 90, 400, 55, 65, 75, 85, 95, 900], 95))
+
+
+def test_pooling_refuses_no_sets_an_empty_set_and_a_set_given_twice():
+    with pytest.raises(ValueError, match="one or more sets"):
+        pool_episode_sets([])
+    with pytest.raises(ValueError, match="one or more sets"):
+        pool_episode_sets([reference(), []])
+    with pytest.raises(ValueError, match=r"sets 0 and 1 share episode seeds.*given twice"):
+        pool_episode_sets([reference(), reference()])
+
+
+def test_the_command_compares_over_pooled_sets(tmp_path, capsys):
+    first = write_results_csv(reference() + learner("warm/seed0", 7.0, [60.0] * 6),
+                              tmp_path / "first.csv")
+    second = write_results_csv(other_episodes(reference() + learner("warm/seed0", 7.0,
+                                                                    [80.0] * 6)),
+                               tmp_path / "second.csv")
+    out = tmp_path / "pooled"
+    assert main(["--set", str(first), "--set", str(second), "--group", "warm=warm/*",
+                 "--out", str(out)]) == 0
+    assert "| warm seed 0 | 8/12 | 7.00 vs 10.00 | 4 | 0.70 | 70 / 80 / 80 |" in (
+        out / "comparison.md").read_text()
+    for argv, message in (([str(first), "--set", str(second)], "not both"),
+                          ([], "not neither"),
+                          (["--set", str(first), "--set", str(first)], "share episode seeds")):
+        with pytest.raises(SystemExit):
+            main([*argv, "--out", str(tmp_path / "refused")])
+        assert message in capsys.readouterr().err
 
 
 def test_a_long_trial_name_is_shortened_in_the_legend_keeping_its_seed():

@@ -22,14 +22,20 @@ the goal of the issue "Learned stiffness that beats the analytic design
 gently", judged on the CI's unfavourable end: success rate ≥ the reference's, time ratio ≤ 0.8,
 p95 peak ≤ the reference's.
 
+A p95 over 45 episodes is set by their two or three worst, so it moves between sets of
+episodes (``pih-gym evaluate --seed S``). ``--set RESULTS.csv [...]``, repeated once per seed S,
+compares over the sets pooled instead (:func:`pool_episode_sets`).
+
 ``python -m pih_gym.experiments.protocol_comparison RESULTS.csv [...] --group NAME=PATTERN
---out DIR`` writes ``DIR/comparison.md``, ``DIR/comparison.json`` and ``DIR/comparison.png``
+--out DIR`` (or ``--set … --set …`` in place of the ``RESULTS.csv``) writes
+``DIR/comparison.md``, ``DIR/comparison.json`` and ``DIR/comparison.png``
 (success against p95 peak per policy, one panel per peg) and prints the markdown.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import fnmatch
 import json
 import math
@@ -190,6 +196,29 @@ def compare(results: Sequence[EpisodeResult], reference: str = "analytic",
                 reference_paired_peak_median_n=_quantile(theirs, 50),
                 reference_paired_peak_p95_n=_quantile(theirs, 95)))
     return rows
+
+
+def pool_episode_sets(sets: Sequence[Sequence[EpisodeResult]]) -> list[EpisodeResult]:
+    """Several sets of episodes as one, for :func:`compare`.
+
+    Each set is the results of evaluations run with one ``--seed`` (the same grid and trials,
+    other episodes). Set k's trial t becomes trial k × trials + t (trials: the most of any set),
+    so the sets' episodes stay distinct. Only the policies evaluated in every set are kept.
+    Raises ``ValueError`` for no sets, an empty set, or two sets that share an episode seed
+    (the same ``--seed`` given twice would count its episodes twice).
+    """
+    if not sets or not all(sets):
+        raise ValueError("pooling needs one or more sets, each with results")
+    seeds = [{r.seed for r in results} for results in sets]
+    for k, mine in enumerate(seeds):
+        for j in range(k):
+            if mine & seeds[j]:
+                raise ValueError(f"sets {j} and {k} share episode seeds (e.g. "
+                                 f"{min(mine & seeds[j])}): the same episodes given twice")
+    trials = 1 + max(r.trial for results in sets for r in results)
+    everywhere = set.intersection(*({r.policy for r in results} for results in sets))
+    return [dataclasses.replace(r, trial=k * trials + r.trial)
+            for k, results in enumerate(sets) for r in results if r.policy in everywhere]
 
 
 def _quantile(values: np.ndarray, percent: float) -> float:
@@ -353,16 +382,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m pih_gym.experiments.protocol_comparison",
         description=__doc__.split("\n\n")[0])
-    parser.add_argument("results", nargs="+", type=Path, help="results.csv of pih-gym evaluate")
+    parser.add_argument("results", nargs="*", type=Path, help="results.csv of pih-gym evaluate")
+    parser.add_argument("--set", nargs="+", type=Path, action="append", default=[],
+                        metavar="RESULTS.csv", dest="sets",
+                        help="the results.csv of one --seed; repeat per seed to compare over "
+                        "the sets pooled (instead of the positional RESULTS.csv)")
     add_comparison_arguments(parser)
     args = parser.parse_args(argv)
     groups = parse_groups(parser, args.group)
-    results = []
-    for path in args.results:
-        if not path.is_file():
-            parser.error(f"no results file {str(path)!r}")
-        results += read_results_csv(path)
+    if bool(args.results) == bool(args.sets):
+        parser.error("give either RESULTS.csv files or one --set per seed, not "
+                     f"{'both' if args.results else 'neither'}")
+    sets = []
+    for paths in args.sets or [args.results]:
+        results = []
+        for path in paths:
+            if not path.is_file():
+                parser.error(f"no results file {str(path)!r}")
+            results += read_results_csv(path)
+        sets.append(results)
     try:
+        results = pool_episode_sets(sets) if args.sets else sets[0]
         rows = compare(results, args.reference, groups)
     except ValueError as error:
         parser.error(str(error))
@@ -371,7 +411,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     text = markdown(rows, summary, args.reference)
     (args.out / "comparison.md").write_text(text)
     (args.out / "comparison.json").write_text(json.dumps(
-        {"reference": args.reference, "inputs": [str(p) for p in args.results],
+        {"reference": args.reference,
+         "inputs": [str(p) for p in args.results] if args.results else None,
+         "sets": [[str(p) for p in paths] for paths in args.sets] or None,
          "groups": groups,
          "policies": [{**asdict(r), "paired_peak_p95_ratio": r.paired_peak_p95_ratio}
                       for r in rows],

@@ -5,8 +5,10 @@ Each ``--set`` is the ``results.csv`` files of ``pih-gym evaluate --grid paper -
 noise). It prints, per set and
 over the sets pooled (the policies evaluated in every set), each policy's row of
 :func:`pih_gym.experiments.protocol_comparison.compare` against ``analytic`` (evaluated in every
-set): inserted, time ratio on the episodes both insert, peak median / p95 / max. To pool, the
-trials of set k are renumbered k × trials + trial, so the sets' episodes stay distinct.
+set): inserted, time ratio on the episodes both insert, peak median / p95 / max. The pooling
+is :func:`pih_gym.experiments.protocol_comparison.pool_episode_sets`; ``python -m
+pih_gym.experiments.protocol_comparison --set … --set …`` gives the pooled comparison with
+groups and a figure.
 
     D=docs/learned/offdiag_gentle; F=$D/design_frontier
     python $D/episode_sets.py --set $F/paper_protocol_20mm/results.csv \\
@@ -19,12 +21,15 @@ trials of set k are renumbered k × trials + trial, so the sets' episodes stay d
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 from pathlib import Path
 
 from pih_gym.evaluation.report import read_results_csv
-from pih_gym.experiments.protocol_comparison import compare, outcome_cells
+from pih_gym.experiments.protocol_comparison import (
+    compare,
+    outcome_cells,
+    pool_episode_sets,
+)
 
 
 def main() -> None:
@@ -33,19 +38,15 @@ def main() -> None:
                         metavar="RESULTS.csv", help="the results of one --seed (repeat per seed)")
     args = parser.parse_args()
     sets = [[r for path in paths for r in read_results_csv(path)] for paths in args.set]
-    pooled = []
     lines = ["| episodes | policy | inserted | time ratio (episodes both insert) | "
              "peak median / p95 / max [N] |", "|---|---|---|---|---|"]
-    for k, (paths, results) in enumerate(zip(args.set, sets, strict=True)):
+    for paths, results in zip(args.set, sets, strict=True):
         command = paths[0].parent / "command.json"
         seed = json.loads(command.read_text())["seed"] if command.is_file() else "?"
-        trials = 1 + max(r.trial for r in results)
         label = f"`--seed {seed}`"
         lines += [f"| {label} | {r.policy} | {outcome_cells(r)} |" for r in compare(results)]
-        pooled += [dataclasses.replace(r, trial=k * trials + r.trial) for r in results]
-    everywhere = set.intersection(*({r.policy for r in results} for results in sets))
     lines += [f"| the {len(sets)} sets pooled | {r.policy} | {outcome_cells(r)} |"
-              for r in compare([r for r in pooled if r.policy in everywhere])]
+              for r in compare(pool_episode_sets(sets))]
     print("\n".join(lines))
 
 
