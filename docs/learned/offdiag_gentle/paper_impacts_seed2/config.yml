@@ -1,0 +1,152 @@
+algo: ppo
+env_id: pih_gym/PegInHole-v0
+hyperparams:
+  policy: MlpPolicy
+  n_timesteps: 300000
+  n_envs: 16
+  normalize: true
+  n_steps: 128
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: lin_3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  use_sde: true
+  sde_sample_freq: 8
+  policy_kwargs:
+    log_std_init: -4.0
+    ortho_init: true
+    net_arch:
+      pi: [256, 256]
+      vf: [256, 256]
+  initial_mean: analytic
+  target_kl: 0.03
+total_timesteps: 300000
+n_envs: 16
+layout: subproc-batched
+env_kwargs:
+  action_mode: paper
+  force_budget_n: 150.0
+  force_budget_range_n: [100.0, 300.0]
+  observe_force_budget: true
+  reward_force: 0.0
+  reward_failure: 60.0
+  reward_budget_excess_shape: saturating
+  reward_budget_excess_cap: 1.25
+  reward_over_budget: 5.0
+  reward_over_budget_bound: 25.0
+seed: 2
+hyperparams_file: /work/main/training/hyperparams/ppo.yml
+checkpoint_freq: 50000
+keep_checkpoints: 2
+eval_freq: 25000
+eval_offsets_m:
+- [0.003, 0.002]
+- [0.003, -0.002]
+- [-0.003, 0.002]
+- [-0.003, -0.002]
+- [0.002, 0.003]
+- [0.002, -0.003]
+- [-0.002, 0.003]
+- [-0.002, -0.003]
+eval_n_envs: 2
+torch_threads: 1
+start_method: forkserver
+seeds:
+  model: 2
+  train_envs: [2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]
+  eval_envs: [1002, 1003]
+policy_interface:
+  env_id: pih_gym/PegInHole-v0
+  action_mode: paper
+  diagonal: [500.0, 500.0, 500.0, 50.0, 50.0, 50.0]
+  translational_range: 1000.0
+  coupling_range: 5000.0
+  rotational_range: 100.0
+  translational_diagonal: [100.0, 2000.0]
+  rotational_diagonal: [10.0, 200.0]
+  symmetric_margin: 0.99
+  control_steps_per_action: 50
+  observe_velocity: false
+  observe_stiffness: false
+  observe_force_budget: true
+  force_budget_n: 150.0
+env_config:
+  scene:
+    peg_diameter_m: 0.02
+    clearance_m: 4.0e-05
+    peg_length_m: 0.06
+    hole_depth_m: 0.03
+    chamfer_m: 0.0
+    nominal_hole_position_m: [0.45, 0.0, 0.1]
+    hole_offset_m: [0.0, 0.0]
+    hole_tilt_rad: [0.0, 0.0]
+    with_hole: true
+    friction: 0.1
+    timestep_s: 0.0005
+    contact_time_constant_s: null
+    pad_count: 36
+    pad_radius_m: 0.001
+    hole_segments: 16
+    ccd_tolerance: 1.0e-10
+    plate_half_size_m: 0.1
+  controller:
+    sampling_time_s: 0.001
+    admittance:
+      mass: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+      damping: [50.0, 50.0, 50.0, 5.0, 5.0, 5.0]
+    joint:
+      kp: [600.0, 600.0, 600.0, 600.0, 600.0, 600.0]
+      kd: [50.0, 50.0, 50.0, 50.0, 50.0, 50.0]
+      nominal_inertia: [2.0, 1.0, 0.8, 0.25, 0.15, 0.05]
+      filter_cutoff_hz: 1.5
+      mode: dob
+      acceleration_feedforward: false
+      torque_limits_nm: [68.5, 73.0, 27.5, 12.9, 11.0, 7.4]
+      velocity_limits_rad_s: [1.7, 1.59, 2.12, 2.26, 2.65, 4.56]
+    tare_ticks: 100
+    ik_iterations: 1
+  sensor:
+    force_noise_std_n: 0.05
+    torque_noise_std_nm: 0.002
+    force_bias_n: [0.0, 0.0, 0.0]
+    torque_bias_nm: [0.0, 0.0, 0.0]
+  action:
+    mode: paper
+    diagonal: [500.0, 500.0, 500.0, 50.0, 50.0, 50.0]
+    translational_range: 1000.0
+    coupling_range: 5000.0
+    rotational_range: 100.0
+    translational_diagonal: [100.0, 2000.0]
+    rotational_diagonal: [10.0, 200.0]
+    symmetric_margin: 0.99
+  reward: {progress: 100.0, success: 10.0, force: 0.0, force_threshold_n: 30.0, time: 0.01,
+    failure: 60.0, budget: 20.0, budget_excess_cap: 1.25, over_budget: 5.0, over_budget_bound: 25.0,
+    slide: 0.0, slide_speed_m_s: 0.01, slide_contact_force_n: 5.0, slide_bound: 25.0,
+    budget_excess_shape: saturating}
+  randomization:
+    hole_offset_half_range_m: 0.005
+    friction_range: null
+    clearance_range_m: null
+    hole_tilt_std_rad: 0.0
+    force_noise_std_n: null
+    bias_std_n: 0.0
+    force_budget_range_n: [100.0, 300.0]
+  control_steps_per_action: 50
+  max_episode_s: 15.0
+  command_depth_m: 0.02
+  start_height_m: 0.002
+  approach_speed_m_s: 0.005
+  success_depth_m: 0.01
+  max_force_n: 100.0
+  lost_distance_m: 0.025
+  hunting_force_error_n: 5.0
+  observe_velocity: false
+  observe_stiffness: false
+  force_budget_n: 150.0
+  stop_over_budget: false
+  observe_force_budget: true
