@@ -360,6 +360,7 @@ def test_every_pad_meets_the_plate_box_it_stands_over():
     slot is the chamfer box of the same sector."""
     scene = _machined(face_form="flat")
     probe = Probe(scene, hold_xy=False)
+    probe.slots.cull = False  # the choice of box, not the parking
     m, d = probe.model, probe.data
     rng = np.random.default_rng(0)
     plate = m.body("plate").id
@@ -391,38 +392,99 @@ def test_every_pad_meets_the_plate_box_it_stands_over():
 
 
 def _v1_episode_digest(env_id: str, cull: bool, offset, seconds: float = 3.0,
-                      seed: int = 3) -> str:
+                      seed: int = 3, policy_name: str = "analytic") -> str:
+    """The digest of a v1 episode, and (as ``"/n"``) how many pairs pointed at the parked geom
+    at the agent steps' ends, summed."""
     import hashlib
 
     import gymnasium as gym
 
     from pih_gym.policies import baseline_policy
+    from pih_gym.sim.scene import PAD_PARK_GEOM
 
     env = gym.make(env_id, max_episode_s=seconds)
     policy = baseline_policy("analytic", env.unwrapped.config)
+    rng = np.random.default_rng(seed)
     obs, _ = env.reset(seed=seed, options={"hole_offset": offset})
-    env.unwrapped.loop.plant._pad_slots.cull = cull
+    plant = env.unwrapped.loop.plant
+    plant._pad_slots.cull = cull
+    park = plant.model.geom(PAD_PARK_GEOM).id
     digest = hashlib.sha256(obs.tobytes())
+    parked = 0
     while True:
-        obs, _, terminated, truncated, info = env.step(
-            policy.predict(obs, deterministic=True)[0])
+        action = (policy.predict(obs, deterministic=True)[0] if policy_name == "analytic"
+                  else rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
+        obs, _, terminated, truncated, info = env.step(action)
         digest.update(obs.tobytes())
         digest.update(np.float64(info["max_force_n"]).tobytes())
+        parked += int(np.sum(plant.model.pair_geom2 == park))
         if terminated or truncated:
-            return digest.hexdigest()
+            return f"{digest.hexdigest()}/{parked}"
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("offset, seconds, seed", [((-5e-3, -5e-3), 3.0, 3),
-                                                   ((5e-3, 0.0), 3.0, 3),
-                                                   ((-5e-3, 0.0), 6.0, 1982462498)])
-def test_parking_the_far_pairs_changes_no_bit_of_an_episode(offset, seconds, seed):
+@pytest.mark.parametrize("env_id, offset, seconds, seed, policy_name", [
+    ("pih_gym/PegInHole-v1", (-5e-3, -5e-3), 3.0, 3, "analytic"),
+    ("pih_gym/PegInHole-v1", (5e-3, 0.0), 3.0, 3, "analytic"),
+    ("pih_gym/PegInHole-v1", (-5e-3, 0.0), 6.0, 1982462498, "analytic"),
+    ("pih_gym/PegInHole30-v1", (5e-3, 0.0), 3.0, 3, "analytic"),
+    ("pih_gym/PegInHole-v1", (0.0, 5e-3), 3.0, 11, "random"),
+    ("pih_gym/PegInHole30-v1", (-5e-3, 5e-3), 3.0, 11, "random")])
+def test_parking_the_far_pairs_changes_no_bit_of_an_episode(env_id, offset, seconds, seed,
+                                                           policy_name):
     """The parked pairs could not have touched: a v1 episode with every pair checked and one
-    with the far ones parked (the wall's far boxes, the slots of elements clear of the plate)
-    are identical (observations and peak forces), through a drop into the hole (the last
-    case inserts at 5.55 s)."""
-    assert _v1_episode_digest("pih_gym/PegInHole-v1", False, offset, seconds, seed) == \
-        _v1_episode_digest("pih_gym/PegInHole-v1", True, offset, seconds, seed)
+    with the far ones parked (the wall's far boxes, the slots of elements clear of the plate
+    or of their box) are identical (observations and peak forces), through a drop into the
+    hole (the third case inserts at 5.55 s) and random stiffness's fast slides."""
+    checked, checked_parked = _v1_episode_digest(env_id, False, offset, seconds, seed,
+                                                 policy_name).split("/")
+    culled, culled_parked = _v1_episode_digest(env_id, True, offset, seconds, seed,
+                                               policy_name).split("/")
+    assert checked == culled
+    assert int(culled_parked) > int(checked_parked)  # (some slots have no box: parked)
+
+
+#: Digests of five seeded v1 episodes (3 s; the last 8 s; analytic and random actions, both
+#: pegs, at contact) computed with the code before the box-level parking (commit 6c8c839): a
+#: change of the pairs' bookkeeping leaves v1 bit for bit.
+V1_DIGESTS = ("0ea1f4e0fbdeb2ea", "0eb4d7bb28b4f3dd", "dcfbebfc9acf181d", "8f8a7479b645a6e7",
+              "2c7938bb83f243ab")
+V1_EPISODES = (("pih_gym/PegInHole-v1", (-0.005, -0.005), "analytic", 3.0),
+               ("pih_gym/PegInHole30-v1", (0.005, 0.0), "analytic", 3.0),
+               ("pih_gym/PegInHole-v1", (0.0, 0.005), "random", 3.0),
+               ("pih_gym/PegInHole30-v1", (-0.005, 0.005), "random", 3.0),
+               ("pih_gym/PegInHole-v1", (-0.005, 0.0), "analytic", 8.0))
+
+
+@pytest.mark.slow
+def test_v1_episodes_are_bit_for_bit_those_of_the_code_before_box_parking():
+    assert _episode_digests(V1_EPISODES) == V1_DIGESTS
+
+
+def test_an_element_is_clear_of_a_box_only_past_the_margin_along_one_of_its_axes():
+    """:func:`_clear_of_box` by hand, against a 2 mm cube and a 20 µm margin: a 0.1 mm sphere
+    5 µm inside or outside the margin above, below and beside the cube (beside and above: the
+    corner counts only along one axis at a time); a capsule tilted by 0.1 rad reaches
+    half-length · sin(0.1) lower."""
+    from pih_gym.sim.pads import _clear_of_box
+
+    box_pos, box_mat, box_half = np.zeros(3), np.eye(3).ravel(), np.array([1e-3, 1e-3, 1e-3])
+    radius, margin = 1e-4, 2e-5
+
+    def clear(z, axis=(0.0, 0.0, 0.0), half=0.0, x=0.0):
+        return _clear_of_box(x, 0.0, z, *axis, radius, half, box_pos, box_mat, box_half,
+                             margin)
+
+    top = box_half[2] + radius  # the sphere's centre height at touching
+    assert not clear(top + margin - 5e-6) and clear(top + margin + 5e-6)
+    assert not clear(-(top + margin - 5e-6)) and clear(-(top + margin + 5e-6))
+    assert not clear(0.0, x=top + margin - 5e-6) and clear(0.0, x=top + margin + 5e-6)
+    assert not clear(top, x=top)  # near the edge along both axes: not separated on either
+    tilt = 0.1
+    axis = (math.cos(tilt), 0.0, math.sin(tilt))
+    reach = 1e-3 * math.sin(tilt)
+    assert not clear(top + reach + margin - 5e-6, axis, 1e-3)
+    assert clear(top + reach + margin + 5e-6, axis, 1e-3)
 
 
 # ----------------------------------------------------------------------------- the env
@@ -502,17 +564,22 @@ def test_a_v1_plant_pickles_and_the_copy_steps_identically():
 #: contact) computed with the code before v1 existed (commit 2164eb1): v0 stays bit for bit.
 V0_DIGESTS = ("ab9785d51b0f9f7c", "42d64584711f22a8", "d795ec127e3d710b")
 
-V0_EPISODES = """
+V0_EPISODES = (("pih_gym/PegInHole-v0", (-0.005, -0.005), "analytic", 3.0),
+               ("pih_gym/PegInHole30-v0", (0.005, 0.0), "analytic", 3.0),
+               ("pih_gym/PegInHole-v0", (0.0, 0.005), "random", 3.0))
+
+#: The digests' script, run in a fresh process: each episode (env id, hole offset, "analytic"
+#: or "random" actions, seconds) at μ 0.1 from seed 11, its observations, rewards and peak
+#: forces hashed.
+EPISODES_SCRIPT = """
 import hashlib, warnings
 warnings.simplefilter("ignore")
 import gymnasium as gym, numpy as np
 import pih_gym
 from pih_gym.policies import baseline_policy
 out = []
-for env_id, offset, policy in (("pih_gym/PegInHole-v0", (-0.005, -0.005), "analytic"),
-                               ("pih_gym/PegInHole30-v0", (0.005, 0.0), "analytic"),
-                               ("pih_gym/PegInHole-v0", (0.0, 0.005), "random")):
-    env = gym.make(env_id, max_episode_s=3.0, friction=0.1)
+for env_id, offset, policy, seconds in EPISODES:
+    env = gym.make(env_id, max_episode_s=seconds, friction=0.1)
     pol = baseline_policy("analytic", env.unwrapped.config)
     digest = hashlib.sha256()
     obs, info = env.reset(seed=11, options={"hole_offset": offset})
@@ -531,11 +598,16 @@ print(" ".join(out))
 """
 
 
+def _episode_digests(episodes) -> tuple[str, ...]:
+    script = EPISODES_SCRIPT.replace("EPISODES:", f"{episodes!r}:")
+    out = subprocess.run([sys.executable, "-c", script], check=True, capture_output=True,
+                         text=True, timeout=600).stdout.strip().splitlines()[-1]
+    return tuple(out.split())
+
+
 @pytest.mark.slow
 def test_v0_episodes_are_bit_for_bit_those_of_the_code_before_v1():
-    out = subprocess.run([sys.executable, "-c", V0_EPISODES], check=True, capture_output=True,
-                         text=True, timeout=600).stdout.strip().splitlines()[-1]
-    assert tuple(out.split()) == V0_DIGESTS
+    assert _episode_digests(V0_EPISODES) == V0_DIGESTS
 
 
 # ----------------------------------------------------------------------------- edge ring

@@ -20,7 +20,11 @@ each box reaches past its region, so a centre always stands over its box. The ch
 physics by at most one control tick (1 ms, under 1 µm of motion at the task's speeds).
 
 An element whose lowest point stands more than ``CULL_HEIGHT_MARGIN_M`` above the plate's top
-plane (every plate box lies below it) has all its slots parked. The wall cylinder keeps one
+plane (every plate box lies below it) has all its slots parked, and so has a slot whose element
+stands as far clear of the slot's box along one of the box's axes (:func:`_clear_of_box`: a pad
+over the hole is clear of its sector's rim box, an element in the hole of the rim and chamfer
+boxes above it; under random stiffness, whose fast slides grow the margins, it parks 70 % of
+the slots the height test leaves: 265 → 79 a step on the 20 mm peg). The wall cylinder keeps one
 pair per plate geom, but a pair whose plate box cannot reach the peg within the next tick
 points at the parked geom too (:func:`update_pairs`): a separating-axis test of the plate box
 against the peg's box (its radius plus ``CULL_SIDE_MARGIN_M`` around, from
@@ -75,7 +79,8 @@ _FROW = 5
 
 
 @numba.njit(cache=True)
-def _assign(geom_pos, xpos, xmat, pair_geom2, table, floats, lift):
+def _assign(geom_pos, xpos, xmat, geom_xpos, geom_xmat, geom_size, pair_geom2, table, floats,
+            lift):
     """Each element's slots (module docstring); ``table``/``floats``: :meth:`PadSlots._table`.
     A face pad: the box under it, then (with a chamfer) its sector's chamfer box. An edge
     capsule: the box under its middle, the neighbouring sector's ring box (the one nearer its
@@ -129,11 +134,37 @@ def _assign(geom_pos, xpos, xmat, pair_geom2, table, floats, lift):
                 if n_chamfer > 0:
                     g2 = table[chamfer + sector]
                     g3 = table[chamfer + nearer]
+        # the element's centre and axis in world axes, for the test against each slot's box
+        c0, c1, c2 = w0 + xpos[plate, 0], w1 + xpos[plate, 1], w2 + xpos[plate, 2]
+        u0 = rt[0] * a0 + rt[1] * a1 + rt[2] * a2
+        u1 = rt[3] * a0 + rt[4] * a1 + rt[5] * a2
+        u2 = rt[6] * a0 + rt[7] * a1 + rt[8] * a2
         for k, g in enumerate((g0, g1, g2, g3)):
             pair = table[row + 2 + k]
-            if pair >= 0:
-                pair_geom2[pair] = g
+            if pair < 0:
+                continue
+            if g != park and _clear_of_box(c0, c1, c2, u0, u1, u2, floats[f], floats[f + 1],
+                                           geom_xpos[g], geom_xmat[g], geom_size[g], lift):
+                g = park
+            pair_geom2[pair] = g
     return frame + 4, n_side
+
+
+@numba.njit(cache=True)
+def _clear_of_box(c0, c1, c2, u0, u1, u2, radius, half, box_pos, box_mat, box_half, margin):
+    """Whether a capsule (centre ``c``, unit axis ``u``, ``radius``, ``half``-length; a sphere:
+    ``half`` 0) stands more than ``margin`` [m] clear of a box (centre ``box_pos``, axes the
+    columns of the row-major ``box_mat``, half sizes ``box_half``) along one of the box's
+    axes: the capsule's extent along that axis is its centre's ± (radius + half · |u·axis|),
+    so a gap there is a separating axis, and the two cannot touch."""
+    t0, t1, t2 = c0 - box_pos[0], c1 - box_pos[1], c2 - box_pos[2]
+    for k in range(3):
+        e0, e1, e2 = box_mat[k], box_mat[3 + k], box_mat[6 + k]
+        centre = t0 * e0 + t1 * e1 + t2 * e2
+        reach = radius + half * abs(u0 * e0 + u1 * e1 + u2 * e2)
+        if abs(centre) > box_half[k] + reach + margin:
+            return True
+    return False
 
 
 @numba.njit(cache=True)
@@ -191,7 +222,8 @@ def update_pairs(geom_pos, xpos, xmat, geom_xpos, geom_xmat, geom_size, pair_geo
         floats[_LAST_TOOL + k] = xpos[tool, k]
     grow = 2.0 * math.sqrt(motion)
     lift = CULL_HEIGHT_MARGIN_M + grow if cull else np.inf
-    side, n_side = _assign(geom_pos, xpos, xmat, pair_geom2, table, floats, lift)
+    side, n_side = _assign(geom_pos, xpos, xmat, geom_xpos, geom_xmat, geom_size, pair_geom2,
+                           table, floats, lift)
     if not cull:
         for k in range(n_side):
             pair_geom2[table[side + k]] = table[side + n_side + k]
