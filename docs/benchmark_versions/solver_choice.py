@@ -2,7 +2,9 @@
 agent step in the closed loop (the analytic design pressed and hunting at the 5√2 mm diagonal
 after 3 s, windows alternating in one process), and on 12 states saved from that episode its
 accelerations' error against a tight reference (Newton to tolerance 1e-15, 200 iterations):
-the candidate's physics is v1's only if its error is no larger than v1's own solver's.
+the candidate's physics is v1's only if its error is no larger than v1's own solver's. Then
+the fastest candidate as accurate as v1 (CG at 1e-8) under random actions, training's regime,
+on both pegs.
 
     python docs/benchmark_versions/solver_choice.py     # writes solver_choice.json beside it
 
@@ -95,18 +97,56 @@ def accuracy() -> dict[str, float]:
     return errors
 
 
+def random_actions_ms(peg: str) -> dict[str, float]:
+    """CPU ms per agent step under uniform random actions (15 s episodes from seed 1, reset
+    when one ends) of v0, v1 and v1 on CG at 1e-8, median of alternating 40-step windows."""
+    envs = {}
+    for name, version, solver in (("v0", 0, None), ("v1", 1, None),
+                                  ("v1 on CG, 1e-8", 1, mujoco.mjtSolver.mjSOL_CG)):
+        env = gym.make(f"pih_gym/PegInHole{peg}-v{version}", max_episode_s=15.0)
+        env.reset(seed=1)
+        if solver is not None:
+            env.unwrapped.loop.plant.model.opt.solver = solver
+        envs[name] = env
+    rng = np.random.default_rng(0)
+    times: dict[str, list[float]] = {name: [] for name in envs}
+    for _ in range(8):
+        for name, env in envs.items():
+            start = time.process_time()
+            for _ in range(40):
+                action = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+                _, _, terminated, truncated, _ = env.step(action)
+                if terminated or truncated:
+                    env.reset()
+            times[name].append(1e3 * (time.process_time() - start) / 40)
+    return {name: statistics.median(t) for name, t in times.items()}
+
+
 def main() -> int:
     ms = closed_loop_ms()
     errors = accuracy()
-    rows = {name: {"agent_step_cpu_ms": ms[name], "over_v0": ms["v0"] / ms[name],
-                   "qacc_error_vs_reference": errors.get(name)} for name in ms}
+    rows: dict = {name: {"agent_step_cpu_ms": ms[name], "over_v0": ms["v0"] / ms[name],
+                         "qacc_error_vs_reference": errors.get(name)} for name in ms}
+    rows["random_actions"] = {}
+    for peg, label in (("", "20 mm"), ("30", "30 mm")):
+        random_ms = random_actions_ms(peg)
+        rows["random_actions"][label] = {
+            name: {"agent_step_cpu_ms": value, "over_v0": random_ms["v0"] / value}
+            for name, value in random_ms.items()}
     (HERE / "solver_choice.json").write_text(json.dumps(rows, indent=1) + "\n")
     print("| solver | agent step [ms] | v0 / it | qacc error vs reference |")
     print("|---|---|---|---|")
     for name, row in rows.items():
+        if name == "random_actions":
+            continue
         error = row["qacc_error_vs_reference"]
         print(f"| {name} | {row['agent_step_cpu_ms']:.2f} | {row['over_v0']:.2f} | "
               f"{'—' if error is None else f'{error:.1e}'} |")
+    print("\n| random actions | v0 [ms] | v1 [ms] | v1 on CG [ms] | v1 / v0 | on CG / v0 |")
+    print("|---|---|---|---|---|---|")
+    for label, peg_rows in rows["random_actions"].items():
+        v0, v1, cg = (peg_rows[k]["agent_step_cpu_ms"] for k in ("v0", "v1", "v1 on CG, 1e-8"))
+        print(f"| {label} | {v0:.2f} | {v1:.2f} | {cg:.2f} | {v0 / v1:.2f} | {v0 / cg:.2f} |")
     return 0
 
 
