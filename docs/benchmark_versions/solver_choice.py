@@ -2,9 +2,9 @@
 agent step in the closed loop (the analytic design pressed and hunting at the 5√2 mm diagonal
 after 3 s, windows alternating in one process), and on 12 states saved from that episode its
 accelerations' error against a tight reference (Newton to tolerance 1e-15, 200 iterations):
-the candidate's physics is v1's only if its error is no larger than v1's own solver's. Then
-the fastest candidate as accurate as v1 (CG at 1e-8) under random actions, training's regime,
-on both pegs.
+the candidate's physics is v1's only if its error is no larger than v1's own solver's (the
+pressed state is ``step_profile.py``'s). Then the fastest candidate as accurate as v1 (CG at
+1e-8) under random actions, training's regime, on both pegs.
 
     python docs/benchmark_versions/solver_choice.py     # writes solver_choice.json beside it
 
@@ -21,9 +21,9 @@ from pathlib import Path
 import gymnasium as gym
 import mujoco
 import numpy as np
+from step_profile import pressed_at_the_diagonal  # this folder's (the script's own path)
 
 import pih_gym  # noqa: F401  (registers the env ids)
-from pih_gym.policies import load_policy
 
 HERE = Path(__file__).resolve().parent
 #: name → (solver, cone, tolerance); None: the env's own.
@@ -36,20 +36,16 @@ CANDIDATES = {
                                 mujoco.mjtCone.mjCONE_PYRAMIDAL, 1e-8),
 }
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
-SETTLE_STEPS, WINDOW_STEPS, REPEATS = 60, 20, 5
+WINDOW_STEPS, REPEATS = 20, 5
 
 
 def _episode(version: int, setting: tuple | None):
-    env = gym.make(f"pih_gym/PegInHole-v{version}", max_episode_s=60.0)
-    policy = load_policy("analytic", env)
-    obs, _ = env.reset(seed=3, options={"hole_offset": (-0.005, -0.005)})
-    action, _ = policy.predict(obs)
-    model = env.unwrapped.loop.plant.model
-    if setting is not None:
-        model.opt.solver, model.opt.cone, model.opt.tolerance = setting
-    for _ in range(SETTLE_STEPS):
-        env.step(action)
-    return env, action
+    """:func:`step_profile.pressed_at_the_diagonal` with the candidate's solver settings."""
+    def configure(model: mujoco.MjModel) -> None:
+        if setting is not None:
+            model.opt.solver, model.opt.cone, model.opt.tolerance = setting
+
+    return pressed_at_the_diagonal(version, configure)
 
 
 def closed_loop_ms() -> dict[str, float]:

@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
 import mujoco
+import numpy as np
 
 import pih_gym  # noqa: F401  (registers the env ids)
 from pih_gym.policies import load_policy
@@ -25,13 +27,24 @@ SETTLE_STEPS = 60
 MEASURED_STEPS = 40
 
 
-def profile(version: int) -> dict[str, float | int]:
+def pressed_at_the_diagonal(version: int, configure: Callable[[mujoco.MjModel], None] | None
+                            = None) -> tuple[gym.Env, np.ndarray]:
+    """The 20 mm env of ``version`` with the analytic design pressed and hunting at the 5√2 mm
+    diagonal (``SETTLE_STEPS`` agent steps from seed 3), and the design's action; ``configure``
+    changes the MuJoCo model before the settling steps."""
     env = gym.make(f"pih_gym/PegInHole-v{version}", max_episode_s=60.0)
     policy = load_policy("analytic", env)
     obs, _ = env.reset(seed=3, options={"hole_offset": (-0.005, -0.005)})
     action, _ = policy.predict(obs)
+    if configure is not None:
+        configure(env.unwrapped.loop.plant.model)
     for _ in range(SETTLE_STEPS):
         env.step(action)
+    return env, action
+
+
+def profile(version: int) -> dict[str, float | int]:
+    env, action = pressed_at_the_diagonal(version)
     plant = env.unwrapped.loop.plant
     data = plant.data
     for timer in data.timer:
