@@ -392,9 +392,9 @@ def test_every_pad_meets_the_plate_box_it_stands_over():
 
 
 def _v1_episode_digest(env_id: str, cull: bool, offset, seconds: float = 3.0,
-                      seed: int = 3, policy_name: str = "analytic") -> str:
-    """The digest of a v1 episode, and (as ``"/n"``) how many pairs pointed at the parked geom
-    at the agent steps' ends, summed."""
+                      seed: int = 3, policy_name: str = "analytic") -> tuple[str, int]:
+    """The digest of a v1 episode, and how many pairs pointed at the parked geom at the agent
+    steps' ends, summed."""
     import hashlib
 
     import gymnasium as gym
@@ -419,7 +419,7 @@ def _v1_episode_digest(env_id: str, cull: bool, offset, seconds: float = 3.0,
         digest.update(np.float64(info["max_force_n"]).tobytes())
         parked += int(np.sum(plant.model.pair_geom2 == park))
         if terminated or truncated:
-            return f"{digest.hexdigest()}/{parked}"
+            return digest.hexdigest(), parked
 
 
 @pytest.mark.slow
@@ -437,11 +437,11 @@ def test_parking_the_far_pairs_changes_no_bit_of_an_episode(env_id, offset, seco
     or of their box) are identical (observations and peak forces), through a drop into the
     hole (the third case inserts at 5.55 s) and random stiffness's fast slides."""
     checked, checked_parked = _v1_episode_digest(env_id, False, offset, seconds, seed,
-                                                 policy_name).split("/")
+                                                 policy_name)
     culled, culled_parked = _v1_episode_digest(env_id, True, offset, seconds, seed,
-                                               policy_name).split("/")
+                                               policy_name)
     assert checked == culled
-    assert int(culled_parked) > int(checked_parked)  # (some slots have no box: parked)
+    assert culled_parked > checked_parked  # (some slots have no box: parked)
 
 
 #: Digests of five seeded v1 episodes (3 s; the last 8 s; analytic and random actions, both
