@@ -34,6 +34,9 @@ from pih_gym.validation import (
 
 Vector6 = tuple[float, float, float, float, float, float]
 
+#: Upper bound of ``SceneConfig.wrist_gear_lost_motion_rad`` [rad] (30× a strain-wave gear's).
+MAX_GEAR_LOST_MOTION_RAD = 0.01
+
 #: Paper Table I: maximum joint torque [N·m].
 PAPER_TORQUE_LIMITS_NM: Vector6 = (68.5, 73.0, 27.5, 12.9, 11.0, 7.4)
 #: Paper Table I: maximum joint velocity [rad/s].
@@ -134,6 +137,21 @@ class SceneConfig:
     gives the sourced values (0.3–3.3 N·m: an identified harmonic-drive wrist to a size-17
     strain-wave gear's backdriving torque). Each must be below the joint's torque limit of the
     paper's Table I (12.9, 11.0, 7.4 N·m), which the motor could not otherwise overcome."""
+    wrist_gear_stiffness_nm_rad: tuple[float, float] | None = None
+    """Torsional stiffness K1 [N·m/rad] of the gears of joints 4 and 5 (a strain-wave gear's
+    low-torque stiffness; ``parts.md`` [R7]: 0.34–1.3 × 10⁴ for sizes 14–20). Each gear is a
+    hinge at the wrist centre along its joint's axis, between link 6 and the tool, its spring in
+    series with the slip element below (:mod:`pih_gym.sim.gear`); the encoders do not see the
+    twist. None: rigid gears (v0, v1). A diagnostic option, off in v0 and v1."""
+    wrist_gear_lost_motion_rad: float = 0.0
+    """The gears' hysteresis loss b [rad]: the slip element's travel, ±b/2 (``parts.md``: 1
+    arcmin = 2.9e-4 rad, ratio ≥ 80). Needs ``wrist_gear_stiffness_nm_rad``; at most 0.01 rad."""
+    wrist_gear_slip_torque_nm: float = 0.0
+    """Break-away torque τ_s [N·m] of the slip element (0: free play within ±b/2; ``parts.md``:
+    0–0.96 N·m, the ±4 % of rated torque the lost motion is measured at)."""
+    wrist_gear_damping_ratio: float = 0.05
+    """Damping ratio ζ of each gear's mode (spring on the tool's inertia about the hinge): an
+    implementation choice that keeps the spring stable at the physics step (``parts.md``)."""
 
     def __post_init__(self) -> None:
         positive("peg_diameter_m", self.peg_diameter_m)
@@ -232,6 +250,30 @@ class SceneConfig:
                         f"wrist_joint_friction_nm={tuple(self.wrist_joint_friction_nm)!r}: "
                         f"joint {joint}'s {value!r} N·m is not below its torque limit "
                         f"{limit} N·m")
+        self._validate_wrist_gears()
+
+    def _validate_wrist_gears(self) -> None:
+        """The gear compliance option's four fields."""
+        non_negative("wrist_gear_lost_motion_rad", self.wrist_gear_lost_motion_rad)
+        non_negative("wrist_gear_slip_torque_nm", self.wrist_gear_slip_torque_nm)
+        non_negative("wrist_gear_damping_ratio", self.wrist_gear_damping_ratio)
+        if self.wrist_gear_stiffness_nm_rad is None:
+            if self.wrist_gear_lost_motion_rad > 0.0 or self.wrist_gear_slip_torque_nm > 0.0:
+                raise ValueError(
+                    "wrist_gear_lost_motion_rad and wrist_gear_slip_torque_nm need "
+                    "wrist_gear_stiffness_nm_rad (the spring they are in series with), got "
+                    f"lost motion {self.wrist_gear_lost_motion_rad!r} rad and slip torque "
+                    f"{self.wrist_gear_slip_torque_nm!r} N·m with rigid gears")
+            return
+        positive_vector("wrist_gear_stiffness_nm_rad", self.wrist_gear_stiffness_nm_rad, 2)
+        if self.wrist_gear_lost_motion_rad > MAX_GEAR_LOST_MOTION_RAD:
+            raise ValueError(f"wrist_gear_lost_motion_rad={self.wrist_gear_lost_motion_rad!r} "
+                             f"exceeds {MAX_GEAR_LOST_MOTION_RAD:g} rad (a strain-wave gear's "
+                             "is ~3e-4)")
+        for joint, limit in zip((4, 5), PAPER_TORQUE_LIMITS_NM[3:5], strict=True):
+            if not self.wrist_gear_slip_torque_nm < limit:
+                raise ValueError(f"wrist_gear_slip_torque_nm={self.wrist_gear_slip_torque_nm!r}"
+                                 f" N·m is not below joint {joint}'s torque limit {limit} N·m")
 
     @property
     def rough_contact(self) -> bool:

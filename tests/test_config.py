@@ -198,6 +198,9 @@ CHANGED_VALUE = {
     ("scene", "face_form_depth_m"): 1e-6,
     ("randomization", "face_form_depth_range_m"): (0.0, 1e-6),
     ("scene", "wrist_joint_friction_nm"): (0.3, 1.0, 3.3),
+    ("scene", "wrist_gear_stiffness_nm_rad"): (8.1e3, 8.1e3),
+    ("scene", "wrist_gear_lost_motion_rad"): 2.9e-4,
+    ("scene", "wrist_gear_slip_torque_nm"): 0.48,
     ("reward", "force_convex_scale_n"): 100.0,
     ("action", "residual_entries"): ("k_y_rx", "k_x_ry"),
     ("action", "residual_base"): tuple(float(v) for v in range(1, 37)),
@@ -219,6 +222,8 @@ NEEDS = {
     ("scene", "face_form"): _DISC,
     ("scene", "face_form_depth_m"): {**_DISC, ("scene", "face_form"): "dish"},
     ("randomization", "face_form_depth_range_m"): {**_DISC, ("scene", "face_form"): "dish"},
+    **{("scene", name): {("scene", "wrist_gear_stiffness_nm_rad"): (8.1e3, 8.1e3)}
+       for name in ("wrist_gear_lost_motion_rad", "wrist_gear_slip_torque_nm")},
 }
 #: Other fields an override changes too: the peg takes the paper's clearance of that peg, and
 #: the fields of NEEDS.
@@ -262,7 +267,7 @@ def _override_each_leaf():
 
 def test_the_tree_has_the_fields_this_test_knows():
     leaves = _leaves(_default())
-    assert len(leaves) == 107
+    assert len(leaves) == 111
     assert ("controller", "joint", "filter_cutoff_hz") in leaves  # two levels down
     assert set(CHANGED_VALUE) <= set(leaves)
 

@@ -15,8 +15,12 @@ from pih_gym.sim.plant import NOISE_BLOCK_READINGS, Plant
 NOISY = SensorConfig(force_noise_std_n=0.5, torque_noise_std_nm=0.01)
 
 
-def _plants(n: int, seed: int = 5) -> list[Plant]:
-    return [Plant(SceneConfig(), NOISY, seed=seed + i) for i in range(n)]
+#: Wrist gears with free play: the plant's sub-steps go one at a time, each after a slip step.
+GEARED = SceneConfig(wrist_gear_stiffness_nm_rad=(8.1e3, 8.1e3), wrist_gear_lost_motion_rad=2.9e-4)
+
+
+def _plants(n: int, seed: int = 5, scene: SceneConfig | None = None) -> list[Plant]:
+    return [Plant(scene or SceneConfig(), NOISY, seed=seed + i) for i in range(n)]
 
 
 def test_wrist_noise_is_one_draw_per_reading_in_order_across_blocks_and_seeded_resets():
@@ -42,9 +46,10 @@ def test_wrist_noise_is_one_draw_per_reading_in_order_across_blocks_and_seeded_r
                                std * np.random.default_rng(3).standard_normal(6), atol=1e-12)
 
 
-def test_batch_reads_and_steps_each_plant_bitwise_as_alone_with_changing_activity():
+@pytest.mark.parametrize("scene", [SceneConfig(), GEARED], ids=["rigid", "geared"])
+def test_batch_reads_and_steps_each_plant_bitwise_as_alone_with_changing_activity(scene):
     n, ticks = 3, 3 * NOISE_BLOCK_READINGS // 2
-    alone, batched = _plants(n), _plants(n)
+    alone, batched = _plants(n, scene=scene), _plants(n, scene=scene)
     batch = PlantBatch().bind(batched)
     rng = np.random.default_rng(0)
     q, v, reading = (np.zeros((n, 6)) for _ in range(3))
@@ -64,6 +69,7 @@ def test_batch_reads_and_steps_each_plant_bitwise_as_alone_with_changing_activit
             assert alone[i].step(torques[i])
     for a, b in zip(alone, batched, strict=True):
         np.testing.assert_array_equal(a.data.qpos, b.data.qpos)
+        np.testing.assert_array_equal(a.model.qpos_spring, b.model.qpos_spring)  # the slip
         np.testing.assert_array_equal(a.data.qvel, b.data.qvel)
         np.testing.assert_array_equal(a.data.ctrl, b.data.ctrl)  # saturated alike
         assert a.time_s == b.time_s
@@ -71,8 +77,6 @@ def test_batch_reads_and_steps_each_plant_bitwise_as_alone_with_changing_activit
 
 def test_a_diverging_plant_is_flagged_and_restored_the_others_step_on(monkeypatch):
     import mujoco
-
-    import pih_gym.sim.batch as batch_module
 
     plants = _plants(3)
     batch = PlantBatch().bind(plants)
@@ -84,7 +88,7 @@ def test_a_diverging_plant_is_flagged_and_restored_the_others_step_on(monkeypatc
         if data is blown:
             data.qvel[2] = np.nan
 
-    monkeypatch.setattr(batch_module.mujoco, "mj_step", step)
+    monkeypatch.setattr(mujoco, "mj_step", step)  # the module the plants step with
     active = np.ones(3, dtype=bool)
     diverged = np.zeros(3, dtype=bool)
     before = [p.data.qpos.copy() for p in plants]

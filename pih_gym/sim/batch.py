@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import mujoco
 import numba
 import numpy as np
 from numba.typed import List
@@ -41,8 +40,8 @@ def _read_interfaces(active, qpos, qvel, sensordata, adr, noise_block, noise_nex
     for i in range(active.shape[0]):
         if not active[i]:
             continue
-        q_out[i, :] = qpos[i]
-        v_out[i, :] = qvel[i]
+        q_out[i, :] = qpos[i][:6]  # the arm's joints (the wrist gears' twists follow)
+        v_out[i, :] = qvel[i][:6]
         std = noise_std[i]
         noisy = False
         for k in range(6):
@@ -162,8 +161,7 @@ class PlantBatch:
                 continue
             warnings = self._warnings[i]
             warnings_before = warnings.number
-            plant.update_pad_slots()
-            mujoco.mj_step(plant.model, plant.data, plant.substeps)
+            plant.advance_physics()
             if warnings.number > warnings_before:
                 self._bad[i] = True
         if _states_bad(active, self._qpos, self._qvel, DIVERGED_JOINT_SPEED_RAD_S, self._bad):

@@ -25,8 +25,10 @@ import numpy as np
 
 from pih_gym.config import SceneConfig, SensorConfig, substeps_per_tick
 from pih_gym.sim.face import validate_form_depth
+from pih_gym.sim.gear import slip_step
 from pih_gym.sim.pads import PadSlots
 from pih_gym.sim.scene import (
+    GEAR_JOINTS,
     HOLE_SITE,
     PLATE_BODY,
     SENSOR_SITE,
@@ -80,8 +82,9 @@ def state_is_bad(qpos, qvel, speed_limit):
 @numba.njit(cache=True)
 def _read_interface(qpos, qvel, sensordata, force_adr, torque_adr, noise, noise_std, bias,
                     q_out, v_out, reading_out):
-    q_out[:] = qpos
-    v_out[:] = qvel
+    for k in range(6):  # the arm's joints; the wrist gears' twists follow them
+        q_out[k] = qpos[k]
+        v_out[k] = qvel[k]
     sensor_reading(sensordata, force_adr, torque_adr, noise, noise_std, bias, reading_out)
 
 
@@ -155,6 +158,16 @@ def peg_contact_summary(
     return ContactSummary(count=count, max_penetration_m=depth, wrench_on_peg_at_tip=wrench)
 
 
+def _gear_slip(model: mujoco.MjModel, scene: SceneConfig) -> tuple | None:
+    """:func:`slip_step`'s arguments but the state (hinge addresses, K1, τ_s, b/2) when the
+    wrist gears have lost motion; None otherwise (rigid gears, or springs alone)."""
+    if scene.wrist_gear_stiffness_nm_rad is None or scene.wrist_gear_lost_motion_rad == 0.0:
+        return None
+    adr = np.array([model.joint(name).qposadr[0] for name in GEAR_JOINTS], dtype=np.int64)
+    return (adr, np.array(scene.wrist_gear_stiffness_nm_rad, dtype=float),
+            float(scene.wrist_gear_slip_torque_nm), 0.5 * scene.wrist_gear_lost_motion_rad)
+
+
 class Plant:
     """MuJoCo simulation stepped one control period at a time.
 
@@ -186,6 +199,7 @@ class Plant:
         self._pad_slots = (PadSlots(self.model, self.data, self.scene)
                            if self.scene.face_pads == "disc" else None)
         self._face_form_depth_m = self.scene.face_form_depth_m
+        self._gear_slip = _gear_slip(self.model, self.scene)
         self._rng = np.random.default_rng(seed)
         self._tool = self.model.body(TOOL_BODY).id
         self._plate = self.model.body(PLATE_BODY).id
@@ -259,7 +273,9 @@ class Plant:
             q = np.asarray(qpos, dtype=float)
             if q.shape != (6,) or not np.all(np.isfinite(q)):
                 raise ValueError(f"qpos must be 6 finite joint angles, got {qpos!r}")
-            self.data.qpos[:] = q
+            self.data.qpos[:6] = q
+        if self._gear_slip is not None:
+            self.model.qpos_spring[self._gear_slip[0]] = 0.0
         mujoco.mj_forward(self.model, self.data)
         self.update_pad_slots()
         self.diverged = False
@@ -293,13 +309,26 @@ class Plant:
         if self.diverged:
             return False
         warnings_before = self._badqacc.number
-        self.update_pad_slots()
-        mujoco.mj_step(self.model, self.data, self.substeps)  # the sub-steps, in C
+        self.advance_physics()
         if self._badqacc.number > warnings_before or state_is_bad(
                 self._qpos, self._qvel, DIVERGED_JOINT_SPEED_RAD_S):
             self.restore_after_divergence()
             return False
         return True
+
+    def advance_physics(self) -> None:
+        """One control period of physics on the current controls: the pads' slots, then the
+        sub-steps (in C; one at a time, each after the gears' slip step, when the wrist gears
+        have lost motion). Public for a batch that steps the plant."""
+        self.update_pad_slots()
+        if self._gear_slip is None:
+            mujoco.mj_step(self.model, self.data, self.substeps)
+            return
+        adr, stiffness, slip_torque, half_travel = self._gear_slip
+        for _ in range(self.substeps):
+            slip_step(self._qpos, self.model.qpos_spring, adr, stiffness, slip_torque,
+                      half_travel)
+            mujoco.mj_step(self.model, self.data)
 
     def restore_after_divergence(self) -> None:
         """Mark the plant diverged and go back to the state saved before the step (what
@@ -379,15 +408,15 @@ class Plant:
     def joint_positions(self, out: np.ndarray | None = None) -> np.ndarray:
         """Joint angles θ [rad] (encoders), shape (6,): a copy, or written into ``out``."""
         if out is None:
-            return self._qpos.copy()
-        out[:] = self._qpos
+            return self._qpos[:6].copy()
+        out[:] = self._qpos[:6]
         return out
 
     def joint_velocities(self, out: np.ndarray | None = None) -> np.ndarray:
         """Joint velocities θ̇ [rad/s], shape (6,): a copy, or written into ``out``."""
         if out is None:
-            return self._qvel.copy()
-        out[:] = self._qvel
+            return self._qvel[:6].copy()
+        out[:] = self._qvel[:6]
         return out
 
     def wrist_reading(self, out: np.ndarray | None = None) -> np.ndarray:

@@ -17,6 +17,11 @@ The arm comes from ``assets/arm.xml``; this module adds what depends on the task
   radius R (a polygon circumscribing the circle), inside a square frame of four boxes, over a
   bottom slab (a blind hole of depth ``hole_depth_m``). An optional 45° chamfer adds a ring of
   sloped boxes. With ``with_hole=False`` the plate is a single flat box.
+* with ``wrist_gear_stiffness_nm_rad``, the **gears** of joints 4 and 5 (the plant's scene
+  only: the controller's model stays rigid): two hinges at the wrist centre along those joints'
+  axes at ``home``, between link 6 and the tool, each a spring with its mode's damping (set in
+  :func:`configure_compiled`) whose rest angle the plant moves as the slip element
+  (:mod:`pih_gym.sim.gear`).
 
 Contact settings follow ``docs/design.md`` — ``ccd_tolerance`` ≤ 1e-8, ``solref = (2·dt, 1)``
 (or the scene's ``contact_time_constant_s``),
@@ -36,6 +41,7 @@ imports MuJoCo.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import mujoco
@@ -155,8 +161,9 @@ def edge_slot_count(scene: SceneConfig) -> int:
 def configure_compiled(model: mujoco.MjModel, scene: SceneConfig) -> None:
     """Settings that need the compiled model: the rough-surface law of each disc pad's pairs
     (:func:`pih_gym.sim.face.pad_impedance`, whose stiffness depends on the contact row's
-    inverse inertia ``Â``, the tool body's translational ``body_invweight0``). A no-op for
-    v0's scenes. Call once after compiling a scene or probe spec."""
+    inverse inertia ``Â``, the tool body's translational ``body_invweight0``), and the wrist
+    gears' damping. A no-op for v0's scenes. Call once after compiling a scene or probe spec."""
+    _configure_wrist_gears(model, scene)
     sigma = scene.contact_sigma_m
     if scene.face_pads != "disc" or sigma is None:
         return
@@ -172,6 +179,41 @@ def configure_compiled(model: mujoco.MjModel, scene: SceneConfig) -> None:
             pair = model.pair(f"{name}_s{k}").id
             model.pair_solref[pair] = solref
             model.pair_solimp[pair] = solimp
+
+
+#: Largest ω·dt of a gear mode the explicit spring is given (its stability limit is 2).
+MAX_GEAR_MODE_STEP = 1.0
+
+
+def gear_mode_rad_s(model: mujoco.MjModel) -> np.ndarray:
+    """Each gear hinge's mode ω = √(K1 / I) [rad/s], I the inertia it carries at ``home``
+    (the tool and peg about its axis: the diagonal of the joint-space inertia)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.mj_forward(model, data)
+    inertia = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, inertia)
+    dofs = [int(model.joint(name).dofadr[0]) for name in GEAR_JOINTS]
+    return np.sqrt(model.jnt_stiffness[[model.joint(n).id for n in GEAR_JOINTS]]
+                   / inertia[dofs, dofs])
+
+
+def _configure_wrist_gears(model: mujoco.MjModel, scene: SceneConfig) -> None:
+    """Damping ``2 ζ √(K1 I)`` on each gear hinge; refuses a mode too fast for the step."""
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, GEAR_JOINTS[0]) < 0:
+        return  # no gears (rigid, or a probe scene)
+    omega = gear_mode_rad_s(model)
+    worst = float(omega.max() * model.opt.timestep)
+    if worst > MAX_GEAR_MODE_STEP:
+        raise ValueError(
+            f"wrist_gear_stiffness_nm_rad={tuple(scene.wrist_gear_stiffness_nm_rad)!r}: the "
+            f"gear modes at {np.round(omega).tolist()} rad/s give ω·dt = {worst:.2f} at "
+            f"timestep_s={model.opt.timestep:g}, above {MAX_GEAR_MODE_STEP:g}; lower the "
+            "stiffness or the timestep")
+    for name, w in zip(GEAR_JOINTS, omega, strict=True):
+        joint = model.joint(name)
+        stiffness = float(model.jnt_stiffness[joint.id])
+        model.dof_damping[joint.dofadr[0]] = 2.0 * scene.wrist_gear_damping_ratio * stiffness / w
 
 
 def edge_capsule_area_m2(scene: SceneConfig) -> float:
@@ -307,6 +349,42 @@ def build_robot_spec(scene: SceneConfig) -> mujoco.MjSpec:
             spec.joint(name).frictionloss = float(friction)
     _add_peg(spec, scene)
     return spec
+
+
+#: The gear hinges ``SceneConfig.wrist_gear_stiffness_nm_rad`` adds (joints 4 and 5's gears).
+GEAR_JOINTS = ("gear4", "gear5")
+
+
+@functools.lru_cache(maxsize=1)
+def wrist_gear_frames() -> tuple[tuple[tuple[float, ...], tuple[float, ...]], ...]:
+    """Each gear hinge's anchor and axis in the tool frame [m, unit vector]: the wrist centre
+    (joint 5's anchor, where the spherical wrist's axes meet) and joint 4's and joint 5's axes
+    at ``home``, from ``assets/arm.xml``."""
+    model = mujoco.MjSpec.from_file(str(asset_path("arm.xml"))).compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.mj_kinematics(model, data)
+    tool = model.body(TOOL_BODY).id
+    rotation = data.xmat[tool].reshape(3, 3)
+    centre = rotation.T @ (data.xanchor[model.joint("joint5").id] - data.xpos[tool])
+    return tuple((tuple(float(v) for v in centre),
+                  tuple(float(v) for v in rotation.T @ data.xaxis[model.joint(name).id]))
+                 for name in WRIST_JOINTS[:2])
+
+
+def _add_wrist_gears(spec: mujoco.MjSpec, scene: SceneConfig) -> None:
+    """The gears of joints 4 and 5 as springs at the wrist centre between link 6 and the tool
+    (their damping and slip are set on the compiled model); the ``home`` key keeps them
+    untwisted."""
+    if scene.wrist_gear_stiffness_nm_rad is None:
+        return
+    tool = spec.body(TOOL_BODY)
+    for name, (anchor, axis), stiffness in zip(GEAR_JOINTS, wrist_gear_frames(),
+                                               scene.wrist_gear_stiffness_nm_rad, strict=True):
+        tool.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, pos=list(anchor),
+                       axis=list(axis), stiffness=float(stiffness))
+    for key in spec.keys:
+        key.qpos = list(key.qpos) + [0.0] * len(GEAR_JOINTS)
 
 
 def _plate_geom(
@@ -466,6 +544,7 @@ def build_scene_spec(scene: SceneConfig) -> mujoco.MjSpec:
     """The full scene: robot, plate with hole, table, light and a close-up camera."""
     spec = build_robot_spec(scene)
     spec.modelname = "pih_scene"
+    _add_wrist_gears(spec, scene)
     _set_options(spec, scene)
     world = spec.worldbody
     hx, hy, hz = scene.nominal_hole_position_m
