@@ -201,6 +201,10 @@ SUSPECTS = {
          "wrist_gear_slip_torque_nm": slip}, None, None,
         f"as wrist_gear_k1 with 1 arcmin of lost motion, slip torque {slip:g} N·m")
        for slip in (0.48, 0.0)},
+    "wrist_gear_soft_free_play": (
+        {"wrist_gear_stiffness_nm_rad": (3.4e3, 3.4e3), "wrist_gear_lost_motion_rad": 2.9e-4},
+        None, None, "the range's softest gear (size 14, K1 0.34e4 N·m/rad) with 1 arcmin of "
+        "free play: the most the gears can give"),
 }
 
 

@@ -1,10 +1,11 @@
 """What the wrist gears' compliance and lost motion do to the rocking of the analytic design
 on v1: the 5√2 mm diagonal traced with rigid gears (v1), with ``parts.md``'s K1 alone (damping
-ratio 0.05 and 0.1), and with K1 and 1 arcmin of lost motion at a slip torque of 0.48 N·m and
-of 0 (free play), both pegs, μ = 0.1, 60 s, the same episode seed.
+ratio 0.05 and 0.1), with K1 and 1 arcmin of lost motion at a slip torque of 0.48 N·m and of 0
+(free play), and with the range's softest K1 (0.34 × 10⁴ N·m/rad) and free play, the most the
+gears can give; both pegs, μ = 0.1, 60 s, the same episode seed.
 
     for peg in 20 30; do for s in baseline wrist_gear_k1 wrist_gear_k1_zeta0.1 \\
-        wrist_gear_lost_motion_slip0.48 wrist_gear_lost_motion_slip0; do
+        wrist_gear_lost_motion_slip0.48 wrist_gear_lost_motion_slip0 wrist_gear_soft_free_play; do
       python docs/fidelity/trace.py --peg $peg --offset -5 -5 --mu 0.1 --env-version 1 \\
           --suspect $s --out docs/fidelity/traces --raw /tmp/diag_traces
     done; done
@@ -25,7 +26,8 @@ from diagonal_traces import write
 RUNS = (("baseline", "rigid (v1)"), ("wrist_gear_k1", "K1"),
         ("wrist_gear_k1_zeta0.1", "K1, ζ 0.1"),
         ("wrist_gear_lost_motion_slip0.48", "K1 + 1′ lost motion, τ_s 0.48 N·m"),
-        ("wrist_gear_lost_motion_slip0", "K1 + 1′ lost motion, free play"))
+        ("wrist_gear_lost_motion_slip0", "K1 + 1′ lost motion, free play"),
+        ("wrist_gear_soft_free_play", "softest K1 (0.34e4) + 1′, free play"))
 
 
 def tilt_against_command(rec, c, info, theta_d):
