@@ -82,9 +82,8 @@ def state_is_bad(qpos, qvel, speed_limit):
 @numba.njit(cache=True)
 def _read_interface(qpos, qvel, sensordata, force_adr, torque_adr, noise, noise_std, bias,
                     q_out, v_out, reading_out):
-    for k in range(6):  # the arm's joints; the wrist gears' twists follow them
-        q_out[k] = qpos[k]
-        v_out[k] = qvel[k]
+    q_out[:] = qpos[:6]  # the arm's joints (the wrist gears' twists follow)
+    v_out[:] = qvel[:6]
     sensor_reading(sensordata, force_adr, torque_adr, noise, noise_std, bias, reading_out)
 
 
@@ -158,14 +157,25 @@ def peg_contact_summary(
     return ContactSummary(count=count, max_penetration_m=depth, wrench_on_peg_at_tip=wrench)
 
 
-def _gear_slip(model: mujoco.MjModel, scene: SceneConfig) -> tuple | None:
-    """:func:`slip_step`'s arguments but the state (hinge addresses, K1, τ_s, b/2) when the
-    wrist gears have lost motion; None otherwise (rigid gears, or springs alone)."""
+class GearSlip(NamedTuple):
+    """:func:`slip_step`'s arguments but the state: the gear hinges' ``qpos`` addresses, their
+    K1 [N·m/rad] (the compiled springs'), τ_s [N·m] and b/2 [rad]."""
+    adr: np.ndarray
+    stiffness: np.ndarray
+    slip_torque: float
+    half_travel: float
+
+
+def _gear_slip(model: mujoco.MjModel, scene: SceneConfig) -> GearSlip | None:
+    """The slip element's arguments when the wrist gears have lost motion; None otherwise
+    (rigid gears, or springs alone)."""
     if scene.wrist_gear_stiffness_nm_rad is None or scene.wrist_gear_lost_motion_rad == 0.0:
         return None
-    adr = np.array([model.joint(name).qposadr[0] for name in GEAR_JOINTS], dtype=np.int64)
-    return (adr, np.array(scene.wrist_gear_stiffness_nm_rad, dtype=float),
-            float(scene.wrist_gear_slip_torque_nm), 0.5 * scene.wrist_gear_lost_motion_rad)
+    joints = [model.joint(name) for name in GEAR_JOINTS]
+    return GearSlip(np.array([j.qposadr[0] for j in joints], dtype=np.int64),
+                    model.jnt_stiffness[[j.id for j in joints]].copy(),
+                    float(scene.wrist_gear_slip_torque_nm),
+                    0.5 * scene.wrist_gear_lost_motion_rad)
 
 
 class Plant:
@@ -275,7 +285,7 @@ class Plant:
                 raise ValueError(f"qpos must be 6 finite joint angles, got {qpos!r}")
             self.data.qpos[:6] = q
         if self._gear_slip is not None:
-            self.model.qpos_spring[self._gear_slip[0]] = 0.0
+            self.model.qpos_spring[self._gear_slip.adr] = 0.0
         mujoco.mj_forward(self.model, self.data)
         self.update_pad_slots()
         self.diverged = False
@@ -324,10 +334,8 @@ class Plant:
         if self._gear_slip is None:
             mujoco.mj_step(self.model, self.data, self.substeps)
             return
-        adr, stiffness, slip_torque, half_travel = self._gear_slip
         for _ in range(self.substeps):
-            slip_step(self._qpos, self.model.qpos_spring, adr, stiffness, slip_torque,
-                      half_travel)
+            slip_step(self._qpos, self.model.qpos_spring, *self._gear_slip)
             mujoco.mj_step(self.model, self.data)
 
     def restore_after_divergence(self) -> None:
