@@ -53,8 +53,9 @@ def table(runs: Runs, option_header: str) -> str:
 
 
 def figure(raw: Path, runs: Runs, out: Path, legend_unit: str, third_label: str,
-           third: Callable[[np.ndarray, dict, dict, np.ndarray], np.ndarray]) -> Path | None:
-    """``third(rec, columns, info, tilt_toward_hole)`` is the bottom panel's series."""
+           third: Callable[[np.ndarray, dict, np.ndarray, np.ndarray], np.ndarray]) -> Path | None:
+    """``third(rec, columns, u, tilt_toward_hole)`` is the bottom panel's series, ``u`` the
+    per-tick unit vector toward the hole (:func:`figures.offset_frame`)."""
     from figures import load, offset_frame  # this folder's trace tools
 
     fig, ax = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
@@ -67,11 +68,11 @@ def figure(raw: Path, runs: Runs, out: Path, legend_unit: str, third_label: str,
             drawn = True
             rec, c, info = load(raw, trace_name(suspect, peg))
             t = rec[:, c["t"]]
-            lat, _, _, _, theta_d, _, _ = offset_frame(rec, c, info)
+            lat, u, _, _, theta_d, _, _ = offset_frame(rec, c, info)
             style = dict(color=f"C{i}", lw=0.7, label=f"{label}{legend_unit}: {info['outcome']}")
             ax[0, col].plot(t, 1e3 * lat, **style)
             ax[1, col].plot(t, 1e3 * theta_d, **style)
-            ax[2, col].plot(t, 1e3 * third(rec, c, info, theta_d), **style)
+            ax[2, col].plot(t, 1e3 * third(rec, c, u, theta_d), **style)
         ax[0, col].set_title(f"{peg} mm peg, hole at (−5, −5) mm, μ 0.1, v1")
         ax[0, col].set_ylabel("lateral error [mm]")
         ax[1, col].set_ylabel("tilt toward the hole [mrad]")

@@ -26,6 +26,8 @@ from pih_gym import evaluation
 from pih_gym.sim import scene as scene_mod
 
 HORIZON_S = 60.0
+#: K1 of joints 4 and 5 the wrist gear suspects trace [N·m/rad] (parts.md: size 17, ratio 50).
+GEAR_K1 = (8.1e3, 8.1e3)
 
 
 def patch_config(transform):
@@ -191,13 +193,13 @@ SUSPECTS = {
        for value in (0.3, 1.0, 3.3)},
     # The config option (parts.md, "Wrist gear compliance and lost motion": its traced values).
     "wrist_gear_k1": (
-        {"wrist_gear_stiffness_nm_rad": (8.1e3, 8.1e3)}, None, None,
+        {"wrist_gear_stiffness_nm_rad": GEAR_K1}, None, None,
         "joints 4-5 gears: K1 0.81e4 N·m/rad at the wrist centre, no lost motion"),
     "wrist_gear_k1_zeta0.1": (
-        {"wrist_gear_stiffness_nm_rad": (8.1e3, 8.1e3), "wrist_gear_damping_ratio": 0.1}, None,
+        {"wrist_gear_stiffness_nm_rad": GEAR_K1, "wrist_gear_damping_ratio": 0.1}, None,
         None, "as wrist_gear_k1, the gear modes' damping ratio 0.05 -> 0.1"),
     **{f"wrist_gear_lost_motion_slip{slip:g}": (
-        {"wrist_gear_stiffness_nm_rad": (8.1e3, 8.1e3), "wrist_gear_lost_motion_rad": 2.9e-4,
+        {"wrist_gear_stiffness_nm_rad": GEAR_K1, "wrist_gear_lost_motion_rad": 2.9e-4,
          "wrist_gear_slip_torque_nm": slip}, None, None,
         f"as wrist_gear_k1 with 1 arcmin of lost motion, slip torque {slip:g} N·m")
        for slip in (0.48, 0.0)},

@@ -26,7 +26,7 @@ RUNS = (("baseline", "0.05 (v1)"), ("wrist_gear_friction_0.3", "0.3"),
         ("wrist_gear_friction_1", "1.0"), ("wrist_gear_friction_3.3", "3.3"))
 
 
-def wrist_following_error(rec, c, info, theta_d):
+def wrist_following_error(rec, c, u, theta_d):
     return np.abs(rec[:, [c[f"qerr{j}"] for j in (3, 4, 5)]]).max(axis=1)
 
 

@@ -30,11 +30,8 @@ RUNS = (("baseline", "rigid (v1)"), ("wrist_gear_k1", "K1"),
         ("wrist_gear_soft_free_play", "softest K1 (0.34e4) + 1′, free play"))
 
 
-def tilt_against_command(rec, c, info, theta_d):
+def tilt_against_command(rec, c, u, theta_d):
     """The tilt toward the hole minus the admittance's rotation about the same axis [rad]."""
-    from figures import offset_frame
-
-    _, u, *_ = offset_frame(rec, c, info)
     return theta_d - (rec[:, c["dX_ry"]] * u[:, 0] - rec[:, c["dX_rx"]] * u[:, 1])
 
 
