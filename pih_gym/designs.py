@@ -38,13 +38,17 @@ __all__ = [
 ]
 
 DEFAULT_DELTA_SET_M = 0.005
-"""δ_set of the analytic and symmetric designs: the paper's largest expected error, ±5 mm [m]."""
+"""δ_set of the analytic and symmetric designs on v0 and v1, the per-axis error ±5 mm [m]; an
+env's own is its config's ``design_delta_set_m`` (v2: 5√2 mm, ``docs/fidelity/readings.md``)."""
 
 
 def analytic_stiffness(config: PegInHoleConfig,
-                       delta_set_m: float = DEFAULT_DELTA_SET_M) -> np.ndarray:
-    """The paper's analytic design for the config's peg, hole, ΔL and diagonal (6, 6)."""
+                       delta_set_m: float | None = None) -> np.ndarray:
+    """The paper's analytic design for the config's peg, hole, ΔL and diagonal (6, 6), made for
+    ``delta_set_m`` [m] (None: the config's ``design_delta_set_m``)."""
     scene = config.scene
+    if delta_set_m is None:
+        delta_set_m = config.design_delta_set_m
     return st.analytic_design_for_peg(delta_set_m, scene.peg_radius_m, scene.hole_radius_m,
                                       command_depth_m=config.command_depth_m,
                                       diagonal=config.action.diagonal)
@@ -112,7 +116,7 @@ class SymmetricCoupling:
         return abs(self.k_n_exact) > self.limit
 
 
-def symmetric_design(config: PegInHoleConfig, delta_set_m: float = DEFAULT_DELTA_SET_M
+def symmetric_design(config: PegInHoleConfig, delta_set_m: float | None = None
                      ) -> tuple[np.ndarray, tuple[SymmetricCoupling, ...]]:
     """Symmetric PD K (6, 6) matching the analytic design's cross compliances ``C[x, r_y]`` and
     ``C[y, r_x]`` per 2×2 block (the blocks are decoupled: each pair shares no index with the
@@ -134,7 +138,7 @@ def symmetric_design(config: PegInHoleConfig, delta_set_m: float = DEFAULT_DELTA
 
 
 def symmetric_stiffness(config: PegInHoleConfig,
-                        delta_set_m: float = DEFAULT_DELTA_SET_M) -> np.ndarray:
+                        delta_set_m: float | None = None) -> np.ndarray:
     """The K of :func:`symmetric_design`."""
     return symmetric_design(config, delta_set_m)[0]
 

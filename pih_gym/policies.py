@@ -118,8 +118,9 @@ def _parse(name: str) -> tuple[str, dict[str, float], dict[str, Any] | None]:
         kwargs[keyword] = value * factor
     schedule = None
     if scheduled:
-        schedule = {"scheduled": True, "schedule_delta_set_m": kwargs.get(
-            "delta_set_m", DEFAULT_DELTA_SET_M)}
+        schedule = {"scheduled": True}
+        if "delta_set_m" in kwargs:  # else the env's design δ_set (design_delta_set_m)
+            schedule["schedule_delta_set_m"] = kwargs["delta_set_m"]
         for key, (field_name, _) in SCHEDULE_PARAMETERS.items():
             if key in kwargs:
                 schedule[field_name] = kwargs.pop(key)
@@ -144,8 +145,9 @@ def parse_baseline(name: str) -> tuple[str, dict[str, float]]:
 
 def baseline_schedule(name: str) -> dict[str, Any] | None:
     """The ``stiffness_schedule`` section a baseline runs with (None: none):
-    ``analytic:scheduled`` → ``{"scheduled": True, "schedule_delta_set_m": δ_set}`` (the
-    design's δ_set, 5 mm unless ``delta_set_mm`` says), with ``schedule_scale_max`` from
+    ``analytic:scheduled`` → ``{"scheduled": True}`` (the env's design δ_set,
+    ``design_delta_set_m``), ``analytic:scheduled,delta_set_mm=D`` adds
+    ``"schedule_delta_set_m": D mm``; ``schedule_scale_max`` comes from
     ``scale_max`` and ``schedule_lever_m`` from ``lever_mm`` [mm]."""
     return _parse(name)[2]
 

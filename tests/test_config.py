@@ -207,6 +207,9 @@ CHANGED_VALUE = {
     ("stiffness_filter", "k_max_rate_per_s"): 2.0,
     ("stiffness_schedule", "schedule_entries"): ("k_x_ry",),
     ("stiffness_schedule", "schedule_lever_m"): 0.009,
+    ("stiffness_schedule", "schedule_delta_set_m"): 0.006,
+    ("insertion_depth_m",): 0.02,
+    ("insertion_stiffness",): "diagonal",
 }
 #: Fields that need another one set with them: the budget's uses need a budget; the machined
 #: face's fields need the disc of pads (and their partners).
@@ -215,6 +218,7 @@ NEEDS = {
     **{path: {("force_budget_n",): 150.0} for path in (
         ("randomization", "force_budget_range_n"), ("stop_over_budget",),
         ("observe_force_budget",), ("reward", "force_convex"))},
+    ("insertion_stiffness",): {("insertion_depth_m",): 0.02},
     ("scene", "face_finish"): {**_DISC, ("scene", "plate_finish"): "ground"},
     ("scene", "plate_finish"): {**_DISC, ("scene", "face_finish"): "turned"},
     ("scene", "contact_roughness_m"): _DISC,
@@ -267,7 +271,7 @@ def _override_each_leaf():
 
 def test_the_tree_has_the_fields_this_test_knows():
     leaves = _leaves(_default())
-    assert len(leaves) == 111
+    assert len(leaves) == 115
     assert ("controller", "joint", "filter_cutoff_hz") in leaves  # two levels down
     assert set(CHANGED_VALUE) <= set(leaves)
 

@@ -275,8 +275,13 @@ def test_analytic_scheduled_parses_and_names_its_env():
         "analytic", {"delta_set_m": pytest.approx(0.006)})
     assert baseline_schedule("analytic") is None
     assert baseline_schedule("analytic:scheduled,lever_mm=8.9,scale_max=1.5") == {
-        "scheduled": True, "schedule_delta_set_m": 0.005,
-        "schedule_lever_m": pytest.approx(0.0089), "schedule_scale_max": 1.5}
+        "scheduled": True, "schedule_lever_m": pytest.approx(0.0089), "schedule_scale_max": 1.5}
+    assert baseline_schedule("analytic:scheduled,delta_set_mm=6")["schedule_delta_set_m"] == \
+        pytest.approx(0.006)
+    # Without delta_set_mm the schedule holds the env's own design δ_set: 5 mm on v0 and v1.
+    v1 = PegInHoleConfig().with_overrides(stiffness_schedule={"scheduled": True})
+    assert v1.stiffness_schedule.schedule_delta_set_m is None
+    assert v1.design_delta_set_m == 0.005
     kwargs = policy_env_kwargs("analytic:scheduled")
     assert kwargs["stiffness_schedule"]["scheduled"] is True
     with pytest.raises(ValueError, match="gives scheduled twice"):

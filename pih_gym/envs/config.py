@@ -220,8 +220,9 @@ class StiffnessScheduleConfig:
 
     scheduled: bool = False
     """Whether the 1 kHz entry schedule runs (False: K is the agent's, unscheduled)."""
-    schedule_delta_set_m: float = 0.005
-    """δ_set [m] whose lever l(δ_set) the schedule holds the push to (the design's own)."""
+    schedule_delta_set_m: float | None = None
+    """δ_set [m] whose lever l(δ_set) the schedule holds the push to (the design's own); None:
+    the env's ``design_delta_set_m`` (5 mm on v0 and v1, 5√2 mm on v2)."""
     schedule_entries: tuple[str, ...] = ("k_x_ry", "k_y_rx")
     """The entries scaled (:data:`pih_gym.stiffness.ENTRY_NAMES`): the paper's two cross terms."""
     schedule_contact_force_n: float = 2.0
@@ -238,7 +239,8 @@ class StiffnessScheduleConfig:
 
     def __post_init__(self) -> None:
         true_or_false("stiffness_schedule.scheduled", self.scheduled)
-        positive("stiffness_schedule.schedule_delta_set_m", self.schedule_delta_set_m)
+        if self.schedule_delta_set_m is not None:
+            positive("stiffness_schedule.schedule_delta_set_m", self.schedule_delta_set_m)
         positive("stiffness_schedule.schedule_contact_force_n", self.schedule_contact_force_n)
         positive("stiffness_schedule.schedule_scale_max", self.schedule_scale_max)
         if self.schedule_lever_m is not None:
@@ -253,6 +255,9 @@ class StiffnessScheduleConfig:
             raise ValueError(f"stiffness_schedule.schedule_entries names an entry twice: "
                              f"{entries!r}")
 
+
+INSERTION_STIFFNESS = ("policy", "diagonal")
+"""The values of :attr:`PegInHoleConfig.insertion_stiffness`."""
 
 OBSERVATION_OPTIONS = ("observe_step_wrench", "observe_previous_action")
 """Boolean observation flags for what the agent step measured and did (beside
@@ -290,6 +295,27 @@ class PegInHoleConfig:
     kicks the 1 kg admittance mass off the plate; 5 mm/s lands within ~15 N."""
     success_depth_m: float = 0.010
     """Insertion depth (tip below the true hole's surface, inside the hole) counted a success."""
+    insertion_depth_m: float | None = None
+    """The insertion phase's command depth below the believed (nominal) surface [m]: once the
+    peg has dropped in (``drop_in_depth_m``), the command goes on down from where it is, at
+    the approach speed, to this depth (never shallower than ``command_depth_m``), so that the
+    search press ΔL no longer decides how deep the peg is driven. None (v0, v1): one command,
+    ``command_depth_m``, for both phases. v2: 0.020, the paper's "maximum command depth"
+    (``docs/fidelity/readings.md``). Must exceed ``success_depth_m``."""
+    drop_in_depth_m: float = 0.001
+    """With an insertion phase: the drop-in is detected when the tip measured by the encoders
+    (the controller's forward kinematics) is this far below the believed surface [m], checked
+    after every agent step. Default 1 mm: above any search-phase dip (edge breaks 0.2 mm, tilt),
+    below the success depth."""
+    insertion_stiffness: str = "policy"
+    """K in the insertion phase: ``"policy"`` (the action's K throughout, as in the paper's
+    experiment: one matrix) or ``"diagonal"`` (after the drop-in only the action's diagonal:
+    no cross term pushes the peg against the hole's wall). Needs ``insertion_depth_m``."""
+    design_delta_set_m: float = 0.005
+    """δ_set [m] of the env's analytic design: the ``analytic`` and ``symmetric`` baselines and
+    ``analytic:scheduled`` build on it unless their name gives ``delta_set_mm``. v0, v1:
+    5 mm (the per-axis error); v2: 5√2 mm, the grid's "maximum possible error"
+    (``docs/fidelity/readings.md``). Range (0, r + R)."""
     max_force_n: float = 100.0
     """Safety limit [N]: the episode fails when the measured tip force, averaged over one agent
     step, exceeds it (impacts of a few ms are reported in ``info["max_force_n"]``)."""
@@ -340,6 +366,23 @@ class PegInHoleConfig:
                      "success_depth_m", "max_force_n", "lost_distance_m"):
             positive(name, getattr(self, name))
         non_negative("hunting_force_error_n", self.hunting_force_error_n)
+        positive("drop_in_depth_m", self.drop_in_depth_m)
+        positive("design_delta_set_m", self.design_delta_set_m)
+        if self.insertion_stiffness not in INSERTION_STIFFNESS:
+            raise ValueError(f"insertion_stiffness must be one of {INSERTION_STIFFNESS}, got "
+                             f"{self.insertion_stiffness!r}")
+        if self.insertion_depth_m is not None:
+            positive("insertion_depth_m", self.insertion_depth_m)
+            if not self.insertion_depth_m > self.success_depth_m:
+                raise ValueError(f"insertion_depth_m={self.insertion_depth_m!r} must exceed "
+                                 f"success_depth_m={self.success_depth_m!r}: the insertion "
+                                 "command must drive the peg past the success depth")
+            if not self.drop_in_depth_m < self.success_depth_m:
+                raise ValueError(f"drop_in_depth_m={self.drop_in_depth_m!r} must be below "
+                                 f"success_depth_m={self.success_depth_m!r}")
+        elif self.insertion_stiffness != "policy":
+            raise ValueError(f"insertion_stiffness={self.insertion_stiffness!r} needs an "
+                             "insertion phase: set insertion_depth_m")
         if self.success_depth_m >= self.scene.hole_depth_m:
             raise ValueError(f"success_depth_m={self.success_depth_m} must be smaller than "
                              f"hole_depth_m={self.scene.hole_depth_m}")

@@ -206,9 +206,21 @@ class PegInHoleEnv(gym.Env):
 
     @property
     def approach(self) -> VerticalApproach | None:
-        """The episode's vertical command (None before the first reset); its time 0 is
-        :attr:`episode_start_s`."""
+        """The episode's vertical command of the current phase (None before the first reset);
+        its time 0 is :attr:`approach_start_s` (:attr:`episode_start_s` until the drop-in)."""
         return self._approach
+
+    @property
+    def approach_start_s(self) -> float:
+        """Loop time [s] at which the current phase's :attr:`approach` started: the episode's
+        start, or with an insertion phase (``config.insertion_depth_m``) the drop-in."""
+        return self._approach_t0
+
+    @property
+    def inserting(self) -> bool:
+        """Whether the episode is in its insertion phase (the drop-in was detected; always
+        False without ``config.insertion_depth_m``)."""
+        return self._drop_in_time is not None
 
     @property
     def episode_start_s(self) -> float:
@@ -221,7 +233,7 @@ class PegInHoleEnv(gym.Env):
         episode's time, or the start position above the nominal hole before a reset."""
         if self._approach is None:
             return self._start_position.copy()
-        return self._approach(self.loop.time_s - self._t0).position
+        return self._approach(self.loop.time_s - self._approach_t0).position
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -280,6 +292,7 @@ class PegInHoleEnv(gym.Env):
         self._t0 = self.loop.time_s
         self._approach = VerticalApproach(start, self._start_rotation, self._nominal_hole[2],
                                           cfg.command_depth_m, cfg.approach_speed_m_s, 0.0)
+        self._approach_t0 = self._t0
         self.loop.set_approach(self._approach, self._t0)
         if cfg.reward.slide > 0.0:
             self._slide_from = self._tip_pose()[0][:2]
@@ -319,6 +332,8 @@ class PegInHoleEnv(gym.Env):
         if key != self._action_key:
             self._action_stiffness = self.config.action.to_stiffness(action)
             self._action_key = key
+            if self.inserting and self.config.insertion_stiffness == "diagonal":
+                self._action_stiffness = np.diag(np.diag(self._action_stiffness))
         controller = self.loop.controller
         if not np.array_equal(self._action_stiffness, controller.stiffness_target):
             controller.set_stiffness_target(self._action_stiffness)
@@ -342,6 +357,8 @@ class PegInHoleEnv(gym.Env):
         self._max_force = max(self._max_force, peak_force)
         if cfg.observe_step_wrench:
             self._step_wrench = (stats.mean_wrench[row].copy(), stats.peak_wrench[row].copy())
+        if cfg.insertion_depth_m is not None and not self.inserting:
+            self._detect_drop_in()
         depth, lateral = self._tip_in_hole()
         success = depth >= cfg.success_depth_m and lateral < 0.5 * cfg.scene.peg_radius_m
         over_budget = self._budget is not None and peak_force > self._budget
@@ -386,6 +403,26 @@ class PegInHoleEnv(gym.Env):
         truncated = self._steps >= cfg.max_episode_steps
         ends = failure if cfg.end_on_failure else diverged
         return self._observation(), reward, bool(success or ends), truncated, info
+
+    def _detect_drop_in(self) -> None:
+        """The supervisor of the insertion phase, after an agent step's ticks: when the tip the
+        encoders measure (the controller's model at the measured joints) is
+        ``drop_in_depth_m`` below the believed surface, the command goes on down from where it
+        is, at the approach speed, to ``insertion_depth_m`` (never shallower than ΔL), and with
+        ``insertion_stiffness="diagonal"`` the next actions' K keep their diagonal only."""
+        cfg = self.config
+        surface_z = self._nominal_hole[2]
+        if surface_z - self._tip_pose()[0][2] < cfg.drop_in_depth_m:
+            return
+        now = self.loop.time_s
+        self._drop_in_time = now - self._t0
+        here = self._approach(now - self._approach_t0).position
+        depth = max(cfg.insertion_depth_m, cfg.command_depth_m)
+        self._approach = VerticalApproach(here, self._start_rotation, surface_z, depth,
+                                          cfg.approach_speed_m_s, 0.0)
+        self._approach_t0 = now
+        self.loop.set_approach(self._approach, now)
+        self._action_key = None  # the next action's K is recomputed for the new phase
 
     def render(self):
         """``rgb_array``: the camera's RGB image, ``depth_array``: its depth image [m], both of
@@ -441,7 +478,9 @@ class PegInHoleEnv(gym.Env):
         self._succeeded = False
         self._diverged = False
         self._success_time: float | None = None
+        self._drop_in_time: float | None = None
         self._t0 = 0.0
+        self._approach_t0 = 0.0
         self._hole_offset = np.zeros(2)
         self._friction = self.config.scene.friction
         self._hole_tilt = np.asarray(self.config.scene.hole_tilt_rad, dtype=float)
@@ -466,7 +505,8 @@ class PegInHoleEnv(gym.Env):
         if sch.scheduled:
             scene = self.loop.scene
             lever, low, high = st.schedule_scale_bounds(
-                sch.schedule_delta_set_m, scene.peg_radius_m, scene.hole_radius_m,
+                cfg.design_delta_set_m if sch.schedule_delta_set_m is None
+                else sch.schedule_delta_set_m, scene.peg_radius_m, scene.hole_radius_m,
                 sch.schedule_scale_max, sch.schedule_lever_m)
             mask = np.zeros((6, 6), dtype=bool)
             for name in sch.schedule_entries:
@@ -634,6 +674,7 @@ class PegInHoleEnv(gym.Env):
             "over_budget_steps": self._over_budget_steps,
             "sim_time_s": self.loop.time_s - self._t0,
             "insertion_time_s": self._success_time,
+            "drop_in_time_s": self._drop_in_time,
             "hunting_width_m": hunting_width,
             "diverged": bool(self._diverged),
             "mujoco_warnings": self.loop.plant.warning_counts(),

@@ -27,6 +27,7 @@ Importing this module is cheap (no MuJoCo): the env is imported when the first o
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
@@ -54,6 +55,19 @@ MACHINED_PARTS: Mapping[str, Any] = MappingProxyType({
 #: (``parts.md`` [R5]), the upper end of the per-episode depth [m] of each peg.
 MAX_DISH_DEPTH_M: Mapping[int, float] = MappingProxyType({20: 0.02e-3 * 20 / 300,
                                                           30: 0.02e-3 * 30 / 300})
+
+#: The readings of the paper's experiment that v2 takes on top of v1's parts
+#: (``docs/fidelity/readings.md``, pre-registered with their sources): an insertion phase that
+#: commands 20 mm below the surface once the peg has dropped in, the design's δ_set as the
+#: grid's largest possible error 5√2 mm (the analytic and symmetric baselines and the
+#: residual's design), and a force/rotation action range that holds every reading's design.
+#: The search press ΔL (``command_depth_m``) is v2's one calibrated reading, set beside these.
+EXPERIMENT_READINGS: Mapping[str, Any] = MappingProxyType({
+    "insertion_depth_m": 0.020,
+    "design_delta_set_m": 0.005 * math.sqrt(2.0),
+    "action.residual_delta_set_m": 0.005 * math.sqrt(2.0),
+    "action.coupling_range": 20000.0,
+})
 
 #: Keyword overrides of each registered id on top of :class:`PegInHoleConfig`'s defaults.
 ENV_VARIANTS: Mapping[str, Mapping[str, Any]] = MappingProxyType({

@@ -38,7 +38,7 @@ from pih_gym.envs.peg_in_hole import PegInHoleEnv
 from pih_gym.loop import BatchedLoop
 
 #: Info keys whose value may be None (kept in object arrays).
-_OPTIONAL_INFO = ("insertion_time_s",)
+_OPTIONAL_INFO = ("insertion_time_s", "drop_in_time_s")
 
 
 class BatchedPegInHole(gym.vector.VectorEnv):
