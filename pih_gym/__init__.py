@@ -2,10 +2,14 @@
 
 Importing the package registers the Gymnasium environments (:mod:`pih_gym.envs.registry`):
 
-* ``pih_gym/PegInHole-v1`` — 20 mm peg, 40 µm clearance (the paper's tight case), on machined
-  parts: a turned face on a ground plate with a rough-surface contact, 0.2 mm edge breaks, a
-  lathe-faced dish and a misalignment drawn per episode (``docs/fidelity/parts.md``);
-* ``pih_gym/PegInHole30-v1`` — 30 mm peg, 420 µm clearance, on the same machined parts;
+* ``pih_gym/PegInHole-v2`` — 20 mm peg, 40 µm clearance (the paper's tight case), on machined
+  parts, under the readings of the paper's experiment (``docs/fidelity/readings.md``): a search
+  press fitted on this peg, an insertion phase after the drop-in, the design's δ_set = 5√2 mm;
+* ``pih_gym/PegInHole30-v2`` — 30 mm peg, 420 µm clearance, the same parts and readings;
+* ``pih_gym/PegInHole-v1``, ``pih_gym/PegInHole30-v1`` — the two pegs on machined parts (a turned
+  face on a ground plate with a rough-surface contact, 0.2 mm edge breaks, a lathe-faced dish
+  and a misalignment drawn per episode, ``docs/fidelity/parts.md``) under one press and no
+  insertion phase, kept bit for bit;
 * ``pih_gym/PegInHole-v0``, ``pih_gym/PegInHole30-v0`` — the same pegs on the idealised parts
   (a flat face on one ring of pads, perfectly parallel, sharp edges) of every figure and model
   made before v1, kept bit for bit.
@@ -21,7 +25,7 @@ name (``force_noise_std_n``, ``mode``) or a typo is refused with the spellings t
 peg without ``clearance_m`` takes the paper's clearance of that peg).
 The episode lasts the config's ``max_episode_s`` (``gymnasium.make(id, max_episode_s=60)``
 runs 60 s; no ``max_episode_steps`` needed).
-Without importing the package first, use ``gymnasium.make("pih_gym:pih_gym/PegInHole-v1")``.
+Without importing the package first, use ``gymnasium.make("pih_gym:pih_gym/PegInHole-v2")``.
 """
 
 from __future__ import annotations

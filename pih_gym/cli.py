@@ -328,7 +328,7 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
                            help="disturbance-observer cutoff g [Hz] (default: the config's)")
     induction.set_defaults(func=_reproduce_induction)
 
-    from pih_gym.envs.registry import PEG_ENV_IDS
+    from pih_gym.envs.registry import ENV_VERSIONS, PEG_ENV_IDS
     from pih_gym.evaluation import EVALUATION_HORIZON_S, GRIDS
     from pih_gym.policies import BASELINES
 
@@ -354,11 +354,13 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
     evaluation.add_argument("--grid", default="paper", choices=sorted(GRIDS),
                             help="paper: {-5,0,5}^2 mm; dense: 11x11 over ±8 mm")
     evaluation.add_argument("--trials", type=int, default=5, help="episodes per location")
-    evaluation.add_argument("--env-version", type=int, choices=(0, 1), default=None,
-                            help="env version: 1, the machined parts (default for the "
-                                 "baselines); 0, the idealised parts of the figures made "
-                                 "before v1 (default for a saved model: the version it was "
-                                 "trained on, its model.json)")
+    evaluation.add_argument("--env-version", type=int, choices=ENV_VERSIONS, default=None,
+                            help="env version: 2, the machined parts under the paper's "
+                                 "experiment as read in docs/fidelity/readings.md (default "
+                                 "for the baselines); 1, the machined parts under v0's "
+                                 "readings; 0, the idealised parts of the figures made before "
+                                 "v1 (default for a saved model: the version it was trained "
+                                 "on, its model.json)")
     evaluation.add_argument("--horizon", type=float, default=None, metavar="SECONDS",
                             help="episode horizon of every policy [s] (default: "
                                  f"{EVALUATION_HORIZON_S:g}, the paper's protocol; the env's "

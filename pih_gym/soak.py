@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-from pih_gym.envs.registry import ENV_IDS, env_config
+from pih_gym.envs.registry import ENV_IDS, ENV_VERSIONS, env_config
 
 logger = logging.getLogger(__name__)
 
@@ -288,7 +288,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="print a progress line every this many episodes")
     parser.add_argument("--out", type=Path, default=None,
                         help="write the report as JSON here (default: print it only)")
-    parser.add_argument("--env-version", type=int, choices=(0, 1), default=None,
+    parser.add_argument("--env-version", type=int, choices=ENV_VERSIONS, default=None,
                         help="soak only the two pegs of this env version (default: every "
                              "registered id)")
 

@@ -251,9 +251,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--camera", default="closeup", choices=("closeup", "free"),
                         help="the camera: the peg and hole close up, or MuJoCo's free camera "
                              "on the whole scene")
-    parser.add_argument("--env-version", type=int, choices=(0, 1), default=None,
-                        help="env version (default: a saved model's own, else 1; the videos "
-                             "made before v1 are v0's)")
+    from pih_gym.envs.registry import DEFAULT_ENV_VERSION, ENV_VERSIONS
+
+    parser.add_argument("--env-version", type=int, choices=ENV_VERSIONS, default=None,
+                        help=f"env version (default: a saved model's own, else "
+                             f"{DEFAULT_ENV_VERSION}; the videos made before v1 are v0's)")
     parser.add_argument("--out", required=True, help="the video file (.mp4 or .gif)")
 
 

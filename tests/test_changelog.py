@@ -40,3 +40,13 @@ def test_the_unreleased_v1_machined_parts_are_announced():
     unreleased = CHANGELOG.split("## Unreleased", 1)[1].split("\n## ", 1)[0]
     assert "`pih_gym/PegInHole-v1`" in unreleased and "`pih_gym/PegInHole30-v1`" in unreleased
     assert "machined parts" in unreleased
+
+
+def test_the_unreleased_v2_readings_are_announced_with_the_fitted_press():
+    """The v2 entry names both ids, the readings file and the registry's fitted ΔL."""
+    from pih_gym.envs.registry import V2_COMMAND_DEPTH_M
+
+    unreleased = CHANGELOG.split("## Unreleased", 1)[1].split("\n## ", 1)[0]
+    assert "`pih_gym/PegInHole-v2`" in unreleased and "`pih_gym/PegInHole30-v2`" in unreleased
+    assert "docs/fidelity/readings.md" in unreleased
+    assert re.search(rf"search press ΔL\s+of {V2_COMMAND_DEPTH_M * 1e3:g} mm", unreleased)

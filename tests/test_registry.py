@@ -15,6 +15,7 @@ from pih_gym.envs.registry import ENV_IDS, PEG_ENV_IDS, env_config, env_id_for_p
 
 V0, V30 = "pih_gym/PegInHole-v0", "pih_gym/PegInHole30-v0"
 V1, V1_30 = "pih_gym/PegInHole-v1", "pih_gym/PegInHole30-v1"
+V2, V2_30 = "pih_gym/PegInHole-v2", "pih_gym/PegInHole30-v2"
 
 
 def _time_limits(env: gym.Env) -> list[int]:
@@ -41,8 +42,8 @@ def _steps_until_done(env: gym.Env) -> tuple[int, bool, bool]:
 # ----------------------------------------------------------------------------- ids
 def test_ids_are_defined_once_and_registered():
     assert pih_gym.ENV_IDS is registry.ENV_IDS
-    assert ENV_IDS == (V0, V30, V1, V1_30) == tuple(registry.ENV_VARIANTS)
-    assert PEG_ENV_IDS == {20: V1, 30: V1_30}  # the default version: 1
+    assert ENV_IDS == (V0, V30, V1, V1_30, V2, V2_30) == tuple(registry.ENV_VARIANTS)
+    assert PEG_ENV_IDS == {20: V2, 30: V2_30}  # the default version: 2
     for env_id in ENV_IDS:
         spec = gym.spec(env_id)
         assert spec.entry_point == registry.ENTRY_POINT
@@ -58,7 +59,8 @@ def test_register_envs_is_idempotent():
 
 @pytest.mark.parametrize(("peg_mm", "version", "env_id", "diameter_m", "clearance_m"),
                          [(20, 0, V0, 0.020, 40e-6), (30, 0, V30, 0.030, 420e-6),
-                          (20, 1, V1, 0.020, 40e-6), (30, 1, V1_30, 0.030, 420e-6)])
+                          (20, 1, V1, 0.020, 40e-6), (30, 1, V1_30, 0.030, 420e-6),
+                          (20, 2, V2, 0.020, 40e-6), (30, 2, V2_30, 0.030, 420e-6)])
 def test_peg_map_and_env_config_give_the_papers_pegs(peg_mm, version, env_id, diameter_m,
                                                       clearance_m):
     assert env_id_for_peg(peg_mm, version) == env_id
@@ -68,10 +70,33 @@ def test_peg_map_and_env_config_give_the_papers_pegs(peg_mm, version, env_id, di
     assert (scene.peg_diameter_m, scene.clearance_m) == (diameter_m, clearance_m)
 
 
-def test_the_default_version_is_1_and_bad_versions_are_refused_by_name():
-    assert env_id_for_peg(20) == V1 and env_id_for_peg(30, None) == V1_30
-    with pytest.raises(ValueError, match="env version"):
-        env_id_for_peg(20, 2)
+def test_the_default_version_is_2_and_bad_versions_are_refused_by_name():
+    assert env_id_for_peg(20) == V2 and env_id_for_peg(30, None) == V2_30
+    for bad in (3, -1, True):
+        with pytest.raises(ValueError, match=f"env version.*got {bad!r}"):
+            env_id_for_peg(20, bad)
+
+
+@pytest.mark.parametrize(("v1", "v2"), [(V1, V2), (V1_30, V2_30)])
+def test_v2_is_v1_with_the_experiment_s_readings_and_nothing_else(v1, v2):
+    """v2 = v1's parts + the pre-registered readings (``docs/fidelity/readings.md``) + the
+    fitted ΔL: every other config field equal, so v1's episodes reproduce on
+    ``gymnasium.make(v2, **v1's values)``."""
+    readings = dict(registry.V2_READINGS)
+    assert set(readings) == {"insertion_depth_m", "design_delta_set_m",
+                             "action.residual_delta_set_m", "action.coupling_range",
+                             "command_depth_m"}
+    assert env_config(v2) == env_config(v1, readings)
+    assert env_config(v2) != env_config(v1)
+    config = env_config(v2)
+    assert config.insertion_depth_m == 0.020 and config.insertion_stiffness == "policy"
+    assert config.design_delta_set_m == pytest.approx(0.005 * np.sqrt(2.0), rel=1e-12)
+    assert config.action.coupling_range == 20000.0
+    assert 0.005 <= config.command_depth_m <= 0.030  # one of the pre-registered candidates
+    assert round(config.command_depth_m * 1e3, 6) in (5.0, 10.0, 15.0, 20.0, 30.0)
+    old = env_config(v1)  # v1 keeps v0's one reading of each
+    assert (old.command_depth_m, old.insertion_depth_m, old.design_delta_set_m) == \
+        (0.020, None, 0.005)
 
 
 def test_env_config_is_what_gymnasium_make_builds():
@@ -152,3 +177,21 @@ def test_env_made_from_a_config_and_keywords_keeps_the_configs_peg():
     env = PegInHoleEnv(env_config(V30, {"filter_cutoff_hz": 15.0}), friction=0.2)
     assert env.config == env_config(V30, {"filter_cutoff_hz": 15.0, "friction": 0.2})
     env.close()
+
+
+def test_v2_s_press_is_the_committed_fit():
+    """The registry's ΔL is ``docs/fidelity/readings_map/fit.json``'s, and that fit follows its
+    pre-registered rule (most insertions; a tie to the candidate nearest 20 mm, then deeper)
+    on the committed calibration counts."""
+    import json
+    from pathlib import Path
+
+    fit = json.loads((Path(__file__).resolve().parents[1] /
+                      "docs/fidelity/readings_map/fit.json").read_text())
+    assert registry.V2_COMMAND_DEPTH_M == fit["fitted_press_mm"] * 1e-3
+    candidates = fit["candidates"]
+    assert [c["press_mm"] for c in candidates] == [5.0, 10.0, 15.0, 20.0, 30.0]
+    assert all(c["episodes"] == 45 for c in candidates)
+    best = max(candidates, key=lambda c: (c["inserted"], -abs(c["press_mm"] - 20.0),
+                                          c["press_mm"]))
+    assert best["press_mm"] == fit["fitted_press_mm"]

@@ -349,9 +349,10 @@ def main(argv=None) -> int:
     parser.add_argument("--suspect", default="baseline", choices=sorted(suspects.SUSPECTS))
     parser.add_argument("--out", default="docs/fidelity/traces")
     parser.add_argument("--raw", default="/tmp/diag_traces", help="where the per-tick npz go")
-    parser.add_argument("--env-version", type=int, default=0, choices=(0, 1),
+    parser.add_argument("--env-version", type=int, default=0, choices=(0, 1, 2),
                         help="0: the idealised parts of this directory's figures; 1: the "
-                             "machined parts (docs/fidelity/parts.md)")
+                             "machined parts (docs/fidelity/parts.md); 2: the machined parts "
+                             "under the experiment's readings (docs/fidelity/readings.md)")
     args = parser.parse_args(argv)
     if args.resummarise:
         resummarise(Path(args.raw), Path(args.out))
@@ -359,7 +360,7 @@ def main(argv=None) -> int:
     rec, info = run(args.peg, tuple(args.offset), args.mu, args.horizon, args.suspect,
                     env_version=args.env_version)
     name = (f"{args.suspect}_{args.peg}mm_{args.offset[0]:g}_{args.offset[1]:g}"
-            f"_mu{args.mu:g}") + ("_v1" if args.env_version == 1 else "")
+            f"_mu{args.mu:g}") + (f"_v{args.env_version}" if args.env_version else "")
     raw = Path(args.raw)
     raw.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(raw / f"{name}.npz", rec=rec.astype(np.float32), fields=np.array(FIELDS),

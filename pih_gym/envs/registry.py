@@ -1,12 +1,18 @@
 """The Gymnasium ids of the PegInHole envs, defined once: their variants, the peg → id map, the
 registration and the one "env id + keywords → :class:`~pih_gym.envs.config.PegInHoleConfig`".
 
-* ``pih_gym/PegInHole-v1`` — the paper's 20 mm peg, 40 µm clearance, on machined parts
-  (:data:`MACHINED_PARTS`, ``docs/fidelity/parts.md``): the default of the CLI, evaluation,
-  training and sweeps;
-* ``pih_gym/PegInHole30-v1`` — the 30 mm peg on machined parts; its clearance, 420 µm, follows
-  from the diameter (an override of ``peg_diameter_m`` without ``clearance_m`` takes the
-  paper's clearance of that peg, :data:`pih_gym.envs.config.PAPER_CLEARANCES_M`);
+* ``pih_gym/PegInHole-v2`` — the paper's 20 mm peg, 40 µm clearance, on machined parts, under
+  the readings of the paper's experiment (:data:`EXPERIMENT_READINGS`,
+  ``docs/fidelity/readings.md``): the search press :data:`V2_COMMAND_DEPTH_M` (fitted on this
+  peg), an insertion phase after the drop-in and the design's δ_set = 5√2 mm. The default of
+  the CLI, evaluation, training and sweeps;
+* ``pih_gym/PegInHole30-v2`` — the 30 mm peg under the same readings (held out of the fit);
+* ``pih_gym/PegInHole-v1``, ``pih_gym/PegInHole30-v1`` — the two pegs on machined parts
+  (:data:`MACHINED_PARTS`, ``docs/fidelity/parts.md``) under v0's one reading of each
+  experiment quantity (ΔL 20 mm, no insertion phase, δ_set 5 mm), kept bit for bit. The 30 mm
+  peg's clearance, 420 µm, follows from the diameter (an override of ``peg_diameter_m``
+  without ``clearance_m`` takes the paper's clearance of that peg,
+  :data:`pih_gym.envs.config.PAPER_CLEARANCES_M`);
 * ``pih_gym/PegInHole-v0``, ``pih_gym/PegInHole30-v0`` — the same pegs on the idealised parts of
   ``docs/fidelity/diagnosis.md`` (the config's defaults), kept bit for bit: every figure and
   model made before v1 reproduces on them.
@@ -69,6 +75,14 @@ EXPERIMENT_READINGS: Mapping[str, Any] = MappingProxyType({
     "action.coupling_range": 20000.0,
 })
 
+#: v2's search press ΔL [m] below the believed surface: the candidate of
+#: ``docs/fidelity/readings.md`` with the most insertions of the analytic design on the 20 mm
+#: peg's paper grid (``docs/fidelity/readings_map/fit.json``), the 30 mm peg held out.
+V2_COMMAND_DEPTH_M = 0.030
+#: Everything v2 sets on top of v1's parts: :data:`EXPERIMENT_READINGS` and the fitted ΔL.
+V2_READINGS: Mapping[str, Any] = MappingProxyType({
+    **EXPERIMENT_READINGS, "command_depth_m": V2_COMMAND_DEPTH_M})
+
 #: Keyword overrides of each registered id on top of :class:`PegInHoleConfig`'s defaults.
 ENV_VARIANTS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
     "pih_gym/PegInHole-v0": MappingProxyType({}),
@@ -78,18 +92,26 @@ ENV_VARIANTS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
     "pih_gym/PegInHole30-v1": MappingProxyType({
         "peg_diameter_m": 0.030, **MACHINED_PARTS,
         "face_form_depth_range_m": (0.0, MAX_DISH_DEPTH_M[30])}),
+    "pih_gym/PegInHole-v2": MappingProxyType({
+        **MACHINED_PARTS, "face_form_depth_range_m": (0.0, MAX_DISH_DEPTH_M[20]),
+        **V2_READINGS}),
+    "pih_gym/PegInHole30-v2": MappingProxyType({
+        "peg_diameter_m": 0.030, **MACHINED_PARTS,
+        "face_form_depth_range_m": (0.0, MAX_DISH_DEPTH_M[30]), **V2_READINGS}),
 })
 #: The registered ids, in the order of :data:`ENV_VARIANTS`.
 ENV_IDS: tuple[str, ...] = tuple(ENV_VARIANTS)
 #: The env versions: 0, the idealised parts (``docs/fidelity/diagnosis.md``); 1, the machined
-#: parts (the default from v1 on).
-ENV_VERSIONS: tuple[int, ...] = (0, 1)
+#: parts (``docs/fidelity/parts.md``); 2, the machined parts under the readings of the paper's
+#: experiment (``docs/fidelity/readings.md``, the default from v2 on).
+ENV_VERSIONS: tuple[int, ...] = (0, 1, 2)
 #: The version the CLI, evaluation, training and sweeps use unless told otherwise.
-DEFAULT_ENV_VERSION = 1
+DEFAULT_ENV_VERSION = 2
 #: (peg diameter [mm], version) → the id of its env.
 VERSIONED_PEG_ENV_IDS: Mapping[tuple[int, int], str] = MappingProxyType({
     (20, 0): "pih_gym/PegInHole-v0", (30, 0): "pih_gym/PegInHole30-v0",
-    (20, 1): "pih_gym/PegInHole-v1", (30, 1): "pih_gym/PegInHole30-v1"})
+    (20, 1): "pih_gym/PegInHole-v1", (30, 1): "pih_gym/PegInHole30-v1",
+    (20, 2): "pih_gym/PegInHole-v2", (30, 2): "pih_gym/PegInHole30-v2"})
 #: Peg diameter [mm] → the id of its env at :data:`DEFAULT_ENV_VERSION` (the paper's two pegs).
 PEG_ENV_IDS: Mapping[int, str] = MappingProxyType({
     peg: env_id for (peg, version), env_id in VERSIONED_PEG_ENV_IDS.items()
@@ -117,7 +139,7 @@ def env_config(env_id: str, env_kwargs: Mapping[str, Any] | None = None) -> PegI
 
 
 def env_id_for_peg(peg_mm: int, version: int | None = None) -> str:
-    """The env id of a peg diameter [mm] (20 or 30) at ``version`` (0 or 1; None:
+    """The env id of a peg diameter [mm] (20 or 30) at ``version`` (0, 1 or 2; None:
     :data:`DEFAULT_ENV_VERSION`); ``ValueError`` listing the known pegs or versions."""
     if isinstance(peg_mm, bool) or peg_mm not in PEG_ENV_IDS:
         raise ValueError(f"peg must be one of {sorted(PEG_ENV_IDS)} (mm), got {peg_mm!r}")

@@ -177,7 +177,8 @@ def evaluate(
             ``predict`` of the small MLPs, against ~26 ms with torch's default on 2 cores).
             Worker processes and Ray actors always run one thread. None: leave torch's count.
         env_version: the env version of every policy (0: the idealised parts, 1: the machined
-            ones); None: a saved model's own, a baseline's the default (1).
+            ones, 2: the machined ones under the experiment's readings); None: a saved model's
+            own, a baseline's the default (:data:`~pih_gym.envs.registry.DEFAULT_ENV_VERSION`).
         horizon_s: the episode horizon [s] of every policy (a saved model's training horizon
             does not apply); None: ``env_kwargs["max_episode_s"]`` if given, else
             :data:`~pih_gym.evaluation.grid.EVALUATION_HORIZON_S` (60 s, the paper's protocol).

@@ -38,3 +38,7 @@ pih_gym/PegInHole30-v0: *peg-in-hole
 # The machined parts (v1): the same settings (nothing was tuned on them yet).
 pih_gym/PegInHole-v1: *peg-in-hole
 pih_gym/PegInHole30-v1: *peg-in-hole
+
+# The experiment's readings (v2): the same settings again (nothing tuned on them yet).
+pih_gym/PegInHole-v2: *peg-in-hole
+pih_gym/PegInHole30-v2: *peg-in-hole
