@@ -40,13 +40,16 @@ import numpy as np
 from pih_gym.evaluation.grid import EpisodeResult
 
 __all__ = [
-    "CONFIDENCE", "CVAR_LEVEL", "REPLICATES", "STATISTICS", "RatioEstimate", "cvar", "drop_peaks",
-    "hierarchical_bootstrap_ratio", "inserted_peaks", "p95", "row_cvar", "row_mean", "row_p95",
+    "CONFIDENCE", "CVAR_LEVEL", "REPLICATES", "STATISTICS", "RatioEstimate", "bootstrap_statistic",
+    "cvar", "drop_peaks", "hierarchical_bootstrap_ratio", "inserted_peaks", "p95", "row_cvar",
+    "row_mean", "row_p95",
 ]
 
 CVAR_LEVEL = 0.9
 """α of the CVaR: the mean of the worst 1 − α = 10 % of the peaks."""
 CONFIDENCE = 0.95
+"""Level of every CI here (two-sided percentile interval: the 2.5th to the 97.5th percentile of
+the replicates)."""
 REPLICATES = 2000
 """Bootstrap replicates of a CI (its ends move by ~0.01 in a ratio between bootstrap seeds)."""
 
@@ -130,7 +133,8 @@ class RatioEstimate:
     """The ratio on all seeds and episodes as they are."""
     low: float
     high: float
-    """The percentile CI's ends (NaN when too few replicates had a ratio)."""
+    """The percentile CI's ends at :data:`CONFIDENCE` (NaN when fewer than half the replicates
+    had a ratio)."""
     members: int
     """Training seeds of the policy (rows)."""
     episodes: int
@@ -175,17 +179,12 @@ def hierarchical_bootstrap_ratio(policy: object, reference: object, statistic: s
         policy: (S, E) values of S seeds on E episodes (NaN: does not count).
         reference: (E,) or (S, E) values on the same episodes.
         statistic: ``"mean"``, ``"p95"`` or ``"cvar"`` (:data:`STATISTICS`).
-        replicates: bootstrap replicates (≥ 100).
-        confidence: the CI's level, in (0, 1).
+        replicates: bootstrap replicates (≥ 100; default :data:`REPLICATES`).
+        confidence: the CI's level, in (0, 1) (default :data:`CONFIDENCE`, 95 %).
         resample_seeds: False: the seeds fixed, the episodes alone resampled.
         seed: the bootstrap's random seed (the same seed: the same CI).
     """
-    if statistic not in STATISTICS:
-        raise ValueError(f"statistic must be one of {sorted(STATISTICS)}, got {statistic!r}")
-    if not (isinstance(replicates, int) and replicates >= 100):
-        raise ValueError(f"replicates must be an integer >= 100, got {replicates!r}")
-    if not (isinstance(confidence, float) and 0.0 < confidence < 1.0):
-        raise ValueError(f"confidence must be a number in (0, 1), got {confidence!r}")
+    _check_bootstrap(statistic, replicates, confidence)
     mine, theirs = _check_arrays(policy, reference)
     stat = STATISTICS[statistic]
     n_seeds, n_episodes = mine.shape
@@ -211,12 +210,72 @@ def hierarchical_bootstrap_ratio(policy: object, reference: object, statistic: s
         else:
             drawn_ref = theirs[seeds[:, :, None], episodes[:, None, :]].reshape(b, -1)
         ratios[start:start + b] = combine(stat(drawn), stat(drawn_ref))
-    finite = ratios[np.isfinite(ratios)]
+    low, high, count = _percentile_ci(ratios, confidence)
+    return RatioEstimate(point=float(point), low=low, high=high, members=n_seeds,
+                         episodes=n_episodes, replicates=count, seeds_resampled=resample_seeds)
+
+
+def _check_bootstrap(statistic: str, replicates: object, confidence: object) -> None:
+    if statistic not in STATISTICS:
+        raise ValueError(f"statistic must be one of {sorted(STATISTICS)}, got {statistic!r}")
+    if not (isinstance(replicates, int) and replicates >= 100):
+        raise ValueError(f"replicates must be an integer >= 100, got {replicates!r}")
+    if not (isinstance(confidence, float) and 0.0 < confidence < 1.0):
+        raise ValueError(f"confidence must be a number in (0, 1), got {confidence!r}")
+
+
+def _percentile_ci(replicates: np.ndarray, confidence: float) -> tuple[float, float, int]:
+    """The two-sided percentile CI ``(low, high)`` at ``confidence`` of the finite replicates
+    and their count; NaN ends when fewer than half of them are finite."""
+    finite = replicates[np.isfinite(replicates)]
     tail = 50.0 * (1.0 - confidence)
-    if finite.size >= 0.5 * replicates:
+    if finite.size >= 0.5 * replicates.size:
         low, high = (float(v) for v in np.percentile(finite, [tail, 100.0 - tail]))
     else:
         low = high = math.nan
+    return low, high, int(finite.size)
+
+
+def bootstrap_statistic(values: object, statistic: str = "p95", *,
+                        replicates: int = REPLICATES, confidence: float = CONFIDENCE,
+                        resample_seeds: bool = True, seed: int = 0) -> RatioEstimate:
+    """``statistic`` of one policy's values pooled over seeds and episodes, with the
+    hierarchical bootstrap CI of :func:`hierarchical_bootstrap_ratio` without a reference
+    (each replicate draws the seeds, then once for all of them the episodes, with
+    replacement): e.g. the per-insertion p95 peak [N] of a policy with its 95 % CI.
+
+    Args:
+        values: (S, E) values of S seeds on E episodes, or (E,) for one seed (NaN: does not
+            count, e.g. a non-inserted episode's peak for a per-insertion statistic).
+        statistic: ``"mean"``, ``"p95"`` or ``"cvar"`` (:data:`STATISTICS`; default p95).
+        replicates: bootstrap replicates (≥ 100; default :data:`REPLICATES`).
+        confidence: the CI's level in (0, 1) (default :data:`CONFIDENCE`, 95 %).
+        resample_seeds: False: the seeds fixed, the episodes alone resampled.
+        seed: the bootstrap's random seed (the same seed: the same CI).
+
+    Returns a :class:`RatioEstimate` whose ``point`` is the statistic itself (in the values'
+    unit), NaN without any value.
+    """
+    _check_bootstrap(statistic, replicates, confidence)
+    mine = np.asarray(values, dtype=float)
+    if mine.ndim == 1:
+        mine = mine.reshape(1, -1)
+    if mine.ndim != 2 or mine.shape[0] < 1 or mine.shape[1] < 1:
+        raise ValueError(f"values must be (seeds, episodes) or (episodes,) with at least one "
+                         f"of each, got shape {np.shape(values)}")
+    stat = STATISTICS[statistic]
+    n_seeds, n_episodes = mine.shape
+    point = stat(mine.reshape(1, -1))[0]
+    rng = np.random.default_rng(seed)
+    draws = np.empty(replicates)
+    chunk = max(1, 2_000_000 // (n_seeds * n_episodes))
+    for start in range(0, replicates, chunk):
+        b = min(chunk, replicates - start)
+        episodes = rng.integers(0, n_episodes, (b, n_episodes))
+        seeds = rng.integers(0, n_seeds, (b, n_seeds)) if resample_seeds else \
+            np.broadcast_to(np.arange(n_seeds), (b, n_seeds))
+        draws[start:start + b] = stat(mine[seeds[:, :, None], episodes[:, None, :]]
+                                      .reshape(b, -1))
+    low, high, count = _percentile_ci(draws, confidence)
     return RatioEstimate(point=float(point), low=low, high=high, members=n_seeds,
-                         episodes=n_episodes, replicates=int(finite.size),
-                         seeds_resampled=resample_seeds)
+                         episodes=n_episodes, replicates=count, seeds_resampled=resample_seeds)
