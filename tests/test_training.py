@@ -179,7 +179,8 @@ def test_config_yml_round_trips(ppo_run):
     loaded = TrainConfig.load(result.run_dir)
     assert loaded == config
     data = yaml.safe_load((result.run_dir / "config.yml").read_text())
-    assert data["seeds"] == {"model": 0, "train_envs": [0], "eval_envs": [1000]}
+    assert data["env_seeds"] == "spawn" and data["seeds"] == config.seeds()
+    assert data["seeds"]["model"] == 0 and len(data["seeds"]["train_envs"]) == 1
     assert data["env_config"]["max_episode_s"] == 0.5
     assert data["policy_interface"]["action_mode"] == "offdiag"
 
@@ -213,6 +214,80 @@ def test_env_factory_sets_one_torch_thread_and_monitors_success():
     assert "is_success" in info["episode"] or "is_success" in info
     assert env.get_wrapper_attr("info_keywords") == ("is_success",)
     env.close()
+
+
+# ----------------------------------------------------------------------------- env seeds
+def test_every_training_seed_has_its_own_env_seed_streams():
+    """New runs (``spawn``): seeds 0, 1, 2 with 16 training and 2 evaluation envs, and each
+    one's resumed invocation, share no env seed; the old ``offset`` scheme shared 14-15 of 16
+    between neighbouring seeds."""
+    def seeds(seed, start=0, **options):
+        found = resolve_config("ppo", V0, n_envs=16, seed=seed, eval_n_envs=2,
+                               **options).seeds(start)
+        return found["train_envs"] + found["eval_envs"]
+
+    streams = [seeds(s, start) for s in (0, 1, 2) for start in (0, 50_000)]
+    drawn = [v for stream in streams for v in stream]
+    assert len(drawn) == 6 * 18 and len(set(drawn)) == len(drawn)
+    assert all(isinstance(v, int) and 0 <= v < 2**32 for v in drawn)
+    assert seeds(1) == seeds(1)  # a run's seeds are its config's, reproducibly
+    old = [set(seeds(s, env_seeds="offset")[:16]) for s in (0, 1, 2)]
+    assert (len(old[0] & old[1]), len(old[1] & old[2]), len(old[0] & old[2])) == (15, 15, 14)
+
+
+def test_the_offset_scheme_is_named_recorded_and_reproduces_every_committed_run(tiny_yaml):
+    """Every committed run directory predates the key: its config.yml loads as ``offset`` and
+    gives the seeds each of its invocations recorded in command.json. A new run chooses the
+    scheme by the hyperparameter ``env_seeds`` (a sweep file, ``--params``), recorded in its
+    config.yml as the field."""
+    root = Path(pih_gym.__file__).resolve().parents[1]
+    files = [*root.glob("docs/**/command.json"), *root.glob("training/pretrained/*/command.json")]
+    runs = sorted(p.parent for p in files if (p.parent / "config.yml").is_file())
+    assert len(runs) >= 24  # docs/learned/v1/runs: 15, training/pretrained: 9
+    for run in runs:
+        config = TrainConfig.load(run)
+        assert config.env_seeds == "offset", run
+        for invocation in json.loads((run / "command.json").read_text())["invocations"]:
+            assert config.seeds(invocation["start_timesteps"]) == invocation["seeds"], run
+    chosen = resolve_config("ppo", V0, hyperparams_file=tiny_yaml["ppo"], seed=1,
+                            overrides=parse_overrides(["env_seeds=offset"]))
+    assert chosen.env_seeds == "offset" and "env_seeds" not in chosen.hyperparams
+    assert chosen.seeds() == {"model": 1, "train_envs": [1], "eval_envs": [1001]}
+    new = resolve_config("ppo", V0, hyperparams_file=tiny_yaml["ppo"])
+    assert new.env_seeds == "spawn" and TrainConfig.from_dict(new.to_dict()) == new
+    with pytest.raises(ValueError, match="env_seeds must be one of"):
+        resolve_config("ppo", V0, hyperparams_file=tiny_yaml["ppo"],
+                       overrides={"env_seeds": "random"})
+    with pytest.raises(ValueError, match="env_seeds given twice"):
+        resolve_config("ppo", V0, hyperparams_file=tiny_yaml["ppo"], env_seeds="spawn",
+                       overrides={"env_seeds": "offset"})
+
+
+class _Stop(Exception):
+    pass
+
+
+def test_a_run_resets_its_training_and_evaluation_envs_with_its_config_s_seeds(
+        tiny_yaml, tmp_path, monkeypatch):
+    """``train`` seeds each env by :meth:`TrainConfig.seeds` (SB3's ``venv.seed(s)`` alone
+    would give ``s + i``); checked at the start of ``learn``, which is stopped there."""
+    from stable_baselines3 import PPO
+
+    seen = {}
+
+    def learn(self, total_timesteps, callback=None, **kwargs):
+        seen["train"] = list(self.get_env().unwrapped._seeds)
+        evaluation = next(c for c in callback.callbacks if hasattr(c, "eval_env"))
+        seen["eval"] = list(evaluation.eval_env.unwrapped._seeds)
+        raise _Stop
+
+    monkeypatch.setattr(PPO, "learn", learn)
+    config = tiny_config("ppo", tiny_yaml, layout="batched", n_envs=2, seed=3)
+    with pytest.raises(_Stop):
+        train(config, tmp_path / "run", argv=["test"], progress_bar=False, verbose=0)
+    expected = config.seeds()
+    assert seen == {"train": expected["train_envs"], "eval": expected["eval_envs"]}
+    assert seen["train"] != [3, 4]  # not SB3's seed + i
 
 
 # ----------------------------------------------------------------------------- PPO and SAC

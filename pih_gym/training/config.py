@@ -48,9 +48,19 @@ ZOO_KEYS = ("policy", "n_timesteps", "n_envs", "normalize")
 """Zoo keys of a hyperparameter section that are not constructor keywords of the algorithm."""
 LAGRANGIAN_KEY = "lagrangian"
 """The section's key of the constrained objective (:mod:`pih_gym.training.lagrangian`)."""
-PIH_KEYS = (INITIAL_MEAN_KEY, INITIAL_LOG_STD_KEY, ACTOR_WARMUP_KEY, LAGRANGIAN_KEY)
+ENV_SEEDS_KEY = "env_seeds"
+"""The section's (or ``--params``') key that chooses :attr:`TrainConfig.env_seeds`; it is taken
+out of the hyperparameters into that field."""
+ENV_SEED_SCHEMES = ("spawn", "offset")
+"""How a run seeds its envs (:meth:`TrainConfig.seeds`): ``spawn``, the default of new runs,
+a stream per env from ``numpy.random.SeedSequence([seed, start_timesteps]).spawn``, so two
+training seeds share no env seed; ``offset``, the scheme of every run before it (all the shipped
+models'), env ``i`` seeded ``seed + i`` (evaluation env ``i``: ``seed + 1000 + i``), plus the
+start step on a resume, so seeds 0, 1, 2 with 16 envs share 14–15 of their 16 env seeds."""
+PIH_KEYS = (INITIAL_MEAN_KEY, INITIAL_LOG_STD_KEY, ACTOR_WARMUP_KEY, LAGRANGIAN_KEY,
+            ENV_SEEDS_KEY)
 """pih_gym's own keys of a section, not constructor keywords either
-(:mod:`pih_gym.training.warm_start`, :mod:`pih_gym.training.lagrangian`)."""
+(:mod:`pih_gym.training.warm_start`, :mod:`pih_gym.training.lagrangian`, :data:`ENV_SEEDS_KEY`)."""
 UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "callback", "frame_stack", "vec_env_wrapper",
                         "normalize_kwargs", "eval_env_wrapper")
 """Zoo keys that name Python objects to import or evaluate; refused here."""
@@ -200,6 +210,9 @@ def validate_hyperparams(algo: str, hp: Mapping[str, Any], source: str = "hyperp
             raise ValueError(f"{source}: train_freq must be an integer or [n, 'step'|'episode'], "
                              f"got {freq!r}")
     check_warm_start_keys(algo, hp, source)
+    if ENV_SEEDS_KEY in hp and hp[ENV_SEEDS_KEY] not in ENV_SEED_SCHEMES:
+        raise ValueError(f"{source}: {ENV_SEEDS_KEY} must be one of {', '.join(ENV_SEED_SCHEMES)}, "
+                         f"got {hp[ENV_SEEDS_KEY]!r}")
     if LAGRANGIAN_KEY in hp:
         from pih_gym.training.lagrangian import check_lagrangian
 
@@ -376,8 +389,8 @@ class TrainConfig:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     """``gymnasium.make`` keywords of every training and evaluation env."""
     seed: int = 0
-    """Model seed; training env i is seeded ``seed + i``, evaluation env i ``seed + 1000 + i``
-    (plus the timestep count on a resume)."""
+    """Model seed (plus the timestep count on a resume); the envs' seeds derive from it by
+    :attr:`env_seeds` (:meth:`seeds`)."""
     hyperparams_file: str | None = None
     checkpoint_freq: int = 20_000
     """Agent steps between atomic checkpoints (taken at the next rollout start)."""
@@ -393,6 +406,12 @@ class TrainConfig:
     """``torch.set_num_threads`` of the learner (workers always use 1; docs/design.md)."""
     start_method: str = "forkserver"
     """Start method of the ``SubprocVecEnv`` workers (``forkserver`` or ``spawn``)."""
+    env_seeds: str = "spawn"
+    """How the training and evaluation envs are seeded, one of :data:`ENV_SEED_SCHEMES`:
+    ``spawn`` (the default) gives every env of every training seed its own stream; ``offset``
+    is the scheme of runs whose ``config.yml`` lacks the key (every shipped model), selected for
+    a new run by the hyperparameter ``env_seeds: offset`` (sweep file) or ``--params
+    env_seeds=offset``."""
 
     def __post_init__(self) -> None:
         if self.algo not in ALGOS:
@@ -405,6 +424,12 @@ class TrainConfig:
             integer_at_least(name, getattr(self, name), low)
         if self.layout not in LAYOUTS:
             raise ValueError(f"layout must be one of {LAYOUTS}, got {self.layout!r}")
+        if self.env_seeds not in ENV_SEED_SCHEMES:
+            raise ValueError(f"env_seeds must be one of {ENV_SEED_SCHEMES}, "
+                             f"got {self.env_seeds!r}")
+        if ENV_SEEDS_KEY in self.hyperparams:
+            raise ValueError(f"{ENV_SEEDS_KEY} is the field env_seeds, not a hyperparameter "
+                             "(resolve_config moves it)")
         if self.start_method not in ("forkserver", "spawn"):
             raise ValueError(f"start_method must be 'forkserver' or 'spawn', "
                              f"got {self.start_method!r}")
@@ -432,10 +457,17 @@ class TrainConfig:
         return env_config(self.env_id, self.env_kwargs).max_episode_steps
 
     def seeds(self, start_timesteps: int = 0) -> dict[str, Any]:
-        """Seeds of an invocation that starts at ``start_timesteps``."""
+        """Seeds of an invocation that starts at ``start_timesteps``: the model's
+        (``seed + start_timesteps``), then one reset seed per training env and per evaluation
+        env, by :attr:`env_seeds` (:data:`ENV_SEED_SCHEMES`)."""
         base = self.seed + start_timesteps
-        return {"model": base, "train_envs": [base + i for i in range(self.n_envs)],
-                "eval_envs": [base + 1000 + i for i in range(self.eval_n_envs)]}
+        if self.env_seeds == "offset":
+            train = [base + i for i in range(self.n_envs)]
+            evaluation = [base + 1000 + i for i in range(self.eval_n_envs)]
+        else:
+            train, evaluation = spawned_env_seeds(self.seed, start_timesteps, self.n_envs,
+                                                  self.eval_n_envs)
+        return {"model": base, "train_envs": train, "eval_envs": evaluation}
 
     def interface(self) -> dict[str, Any]:
         return policy_interface(self.env_id, self.env_kwargs)
@@ -454,6 +486,7 @@ class TrainConfig:
         names = {f.name for f in dataclasses.fields(cls)}
         values = {k: v for k, v in data.items() if k in names}
         values.setdefault("layout", "subproc")  # the only layout before the key existed
+        values.setdefault("env_seeds", "offset")  # the only scheme before the key existed
         values["env_kwargs"] = {k: lists_to_tuples(v) for k, v in dict(values.get("env_kwargs") or
                                                                {}).items()}
         if "eval_offsets_m" in values:
@@ -480,6 +513,19 @@ class TrainConfig:
         if not isinstance(data, dict):
             raise ValueError(f"{path} is not a run config")
         return cls.from_dict(data)
+
+
+def spawned_env_seeds(seed: int, start_timesteps: int, n_envs: int, eval_n_envs: int
+                      ) -> tuple[list[int], list[int]]:
+    """The ``spawn`` scheme's reset seeds (integers in [0, 2³²)): ``n_envs`` training envs,
+    then ``eval_n_envs`` evaluation envs, each the first word of a child of
+    ``SeedSequence([seed, start_timesteps]).spawn(n_envs + eval_n_envs)``, so training seeds
+    (and the invocations of a resumed run) draw from their own streams."""
+    import numpy as np
+
+    children = np.random.SeedSequence([seed, start_timesteps]).spawn(n_envs + eval_n_envs)
+    words = [int(child.generate_state(1)[0]) for child in children]
+    return words[:n_envs], words[n_envs:]
 
 
 def _plain(value: Any) -> Any:
@@ -516,6 +562,11 @@ def resolve_config(algo: str, env_id: str, *, hyperparams_file: str | Path | Non
         raise ValueError(f"{path} [{env_id}] has no n_timesteps; pass --total-timesteps")
     n = int(hp.get("n_envs", 1))
     options = dict(run_options)
+    if ENV_SEEDS_KEY in hp:
+        scheme = hp.pop(ENV_SEEDS_KEY)
+        if options.setdefault("env_seeds", scheme) != scheme:
+            raise ValueError(f"env_seeds given twice: {options['env_seeds']!r} and, in the "
+                             f"hyperparameters, {scheme!r}")
     options.setdefault("eval_n_envs", min(n, 2))
     return TrainConfig(algo=algo, env_id=env_id, hyperparams=hp,
                        total_timesteps=int(hp["n_timesteps"]), n_envs=n,

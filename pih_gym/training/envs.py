@@ -74,6 +74,19 @@ class EnvFactory:
         return Monitor(env, filename=self.monitor_file, info_keywords=("is_success",))
 
 
+def seed_each_env(venv: Any, seeds: Sequence[int]) -> list[int]:
+    """Give env ``i`` of ``venv`` (a Stable-Baselines3 ``VecEnv`` of any layout, wrapped or not)
+    the reset seed ``seeds[i]`` at its next reset, as ``venv.seed(s)`` does for ``s + i``
+    (:meth:`~pih_gym.training.config.TrainConfig.seeds` says which). Returns the seeds set;
+    ``ValueError`` unless there is one per env."""
+    base = venv.unwrapped
+    seeds = [int(s) for s in seeds]
+    if len(seeds) != base.num_envs or any(s < 0 for s in seeds):
+        raise ValueError(f"one non-negative seed per env: {base.num_envs} envs, got {seeds}")
+    base._seeds = seeds  # what every SB3 VecEnv's reset reads (VecEnv.seed sets it)
+    return seeds
+
+
 def make_vec_env(factories: Sequence[EnvFactory], start_method: str = "forkserver"):
     """``SubprocVecEnv`` for several factories, ``DummyVecEnv`` for one (in this process, so
     its factory must not change the learner's torch threads: pass ``torch_threads=None``)."""

@@ -50,6 +50,7 @@ from pih_gym.training.checkpoints import (
     read_checkpoint,
 )
 from pih_gym.training.config import (
+    ENV_SEEDS_KEY,
     LAGRANGIAN_KEY,
     TrainConfig,
     algo_class,
@@ -59,6 +60,7 @@ from pih_gym.training.config import (
     policy_env_kwargs,
     policy_interface,
 )
+from pih_gym.training.envs import seed_each_env
 from pih_gym.training.warm_start import ACTOR_WARMUP_KEY, initialise
 
 logger = logging.getLogger(__name__)
@@ -234,6 +236,7 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
     try:
         model = _model(config, venv, checkpoint, seeds["model"])
         venv = model.get_env()
+        seed_each_env(venv, seeds["train_envs"])  # SB3 gave env i model seed + i
         formats = ["csv"] + (["tensorboard"] if features["tensorboard"] else []) + \
             (["stdout"] if verbose > 0 else [])
         model.set_logger(configure(str(log_dir), formats))
@@ -258,7 +261,7 @@ def train(config: TrainConfig, run_dir: str | Path, *, resume: bool = False,
             callbacks.append(LagrangeCallback(penalty, run_dir / LAGRANGE_CSV))
         evaluation = None
         if config.eval_freq > 0:
-            eval_venv = _evaluation_env(config, seeds["eval_envs"][0],
+            eval_venv = _evaluation_env(config, seeds["eval_envs"],
                                         None if penalty is None else penalty.cost)
             best = PublishBestCallback(run_dir / "best", meta=meta, env_kwargs=interface_kwargs)
             evaluation = HeldOutEvalCallback(
@@ -365,9 +368,11 @@ def _model(config: TrainConfig, venv: Any, checkpoint: Checkpoint | None, seed: 
     return model
 
 
-def _evaluation_env(config: TrainConfig, seed: int, penalty_cost: str | None = None) -> Any:
+def _evaluation_env(config: TrainConfig, seeds: Sequence[int],
+                    penalty_cost: str | None = None) -> Any:
     """The held-out evaluation envs (VecNormalize with frozen statistics, raw rewards, synced
-    from the training env before every evaluation by SB3's EvalCallback).
+    from the training env before every evaluation by SB3's EvalCallback), env ``i`` reset
+    first with ``seeds[i]`` (:meth:`TrainConfig.seeds`).
 
     ``penalty_cost`` (the training env's :class:`LagrangianPenalty` cost, or None): the
     evaluation envs get a penalty layer too, at λ = 0 and never updated, so their rewards stay
@@ -393,7 +398,7 @@ def _evaluation_env(config: TrainConfig, seed: int, penalty_cost: str | None = N
     norm = normalize_kwargs(config.algo, config.hyperparams)
     if norm is not None:
         venv = VecNormalize(venv, training=False, **{**norm, "norm_reward": False})
-    venv.seed(seed)
+    seed_each_env(venv, seeds)
     return venv
 
 
@@ -477,7 +482,10 @@ def resume_config(run_dir: str | Path, *, algo: str | None = None, env_id: str |
         diffs.append(f"hyperparams_file: run {saved.hyperparams_file!r}, requested "
                      f"{str(Path(hyperparams_file).resolve())!r}")
     for key, value in (overrides or {}).items():
-        if saved.hyperparams.get(key) != value:
+        if key == ENV_SEEDS_KEY:
+            if value != saved.env_seeds:
+                diffs.append(f"env_seeds: run {saved.env_seeds!r}, requested {value!r}")
+        elif saved.hyperparams.get(key) != value:
             diffs.append(f"{key}: run {saved.hyperparams.get(key)!r}, requested {value!r}")
     if diffs:
         raise ValueError("--resume continues a run with its own config; " + "; ".join(diffs))
