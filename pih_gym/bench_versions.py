@@ -1,10 +1,12 @@
-"""The cost of the machined parts: the v1 env against v0 in one run (``pih-gym bench
+"""The cost of each env version: v2 and v1 against v0 in one run (``pih-gym bench
 --versions``).
 
 For each peg, v0 (``PegInHole-v0``: 36 rim pads, every peg geom paired with every plate geom)
 and v1 (``PegInHole-v1``: pads over the whole face, each paired with the plate surface under it,
-the side pairs culled per tick; ``docs/fidelity/parts.md``) are timed in alternating windows of
-the same process, so that load on the machine shifts both alike:
+the side pairs culled per tick; ``docs/fidelity/parts.md``) and v2 (``PegInHole-v2``: v1's
+parts under the experiment's readings, a 30 mm press and the drop-in detector,
+``docs/fidelity/readings.md``) are timed in alternating windows of the same process, so that
+load on the machine shifts them alike:
 
 * ``env`` — ``env.step`` with the analytic policy from a plate landing (hole 5 mm off on x) and
   from a diagonal one (−5, −5 mm), where a pressed crescent carries the most pads: agent steps
@@ -13,7 +15,7 @@ the same process, so that load on the machine shifts both alike:
   vector env of 16 in this process: agent steps per CPU second of ``model.learn``.
 
 Figures are CPU time of this process (``time.process_time``), medians of the windows; the
-``v1_over_v0`` ratios are what to read (the issue's bound: training ≤ 15 % slower).
+ratios ``v1_over_v0``, ``v2_over_v0`` and ``v2_over_v1`` are what to read.
 """
 
 from __future__ import annotations
@@ -25,7 +27,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-VERSIONS = (0, 1)
+VERSIONS = (0, 1, 2)
+#: (numerator, denominator) of each reported ratio.
+RATIOS = ((1, 0), (2, 0), (2, 1))
 LANDINGS_MM = {"plate": (5.0, 0.0), "diagonal": (-5.0, -5.0)}
 
 
@@ -62,7 +66,9 @@ def measure_env_versions(peg_mm: int, steps: int, repeats: int) -> dict[str, Any
                     times[v].append(seconds)
         figures = {f"v{v}_agent_steps_per_s": 1.0 / statistics.median(times[v])
                    for v in VERSIONS}
-        figures["v1_over_v0"] = figures["v1_agent_steps_per_s"] / figures["v0_agent_steps_per_s"]
+        for a, b in RATIOS:
+            figures[f"v{a}_over_v{b}"] = (figures[f"v{a}_agent_steps_per_s"]
+                                          / figures[f"v{b}_agent_steps_per_s"])
         out[landing] = figures
     for env in envs.values():
         env.close()
@@ -113,8 +119,9 @@ def measure_training_versions(peg_mm: int, agent_steps: int, repeats: int,
                 times[v].append(seconds)
     figures: dict[str, Any] = {f"v{v}_training_steps_per_s": 1.0 / statistics.median(times[v])
                                for v in VERSIONS}
-    figures["v1_over_v0"] = (figures["v1_training_steps_per_s"]
-                             / figures["v0_training_steps_per_s"])
+    for a, b in RATIOS:
+        figures[f"v{a}_over_v{b}"] = (figures[f"v{a}_training_steps_per_s"]
+                                      / figures[f"v{b}_training_steps_per_s"])
     return figures
 
 
@@ -133,17 +140,21 @@ def run(quick: bool = False, pegs: tuple[int, ...] = (20, 30)) -> dict[str, Any]
 
 
 def format_table(result: dict[str, Any]) -> str:
-    """One row per (peg, figure): v0, v1 and their ratio."""
-    lines = ["| peg | figure | v0 [steps/s] | v1 [steps/s] | v1 / v0 |", "|---" * 5 + "|"]
+    """One row per (peg, figure): each version's steps per CPU second and every ratio."""
+    head = ["peg", "figure", *(f"v{v} [steps/s]" for v in VERSIONS),
+            *(f"v{a} / v{b}" for a, b in RATIOS)]
+    lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+
+    def row(peg: str, label: str, figures: dict[str, Any], unit: str) -> str:
+        cells = [f"{peg} mm", label, *(f"{figures[f'v{v}_{unit}']:.0f}" for v in VERSIONS),
+                 *(f"{figures[f'v{a}_over_v{b}']:.2f}" for a, b in RATIOS)]
+        return "| " + " | ".join(cells) + " |"
+
     for peg, figures in result["pegs"].items():
         for landing, f in figures["env"].items():
-            lines.append(f"| {peg} mm | env.step, {landing} landing | "
-                         f"{f['v0_agent_steps_per_s']:.0f} | {f['v1_agent_steps_per_s']:.0f} | "
-                         f"{f['v1_over_v0']:.2f} |")
-        t = figures["training"]
-        lines.append(f"| {peg} mm | PPO training, batched 16 | "
-                     f"{t['v0_training_steps_per_s']:.0f} | {t['v1_training_steps_per_s']:.0f} | "
-                     f"{t['v1_over_v0']:.2f} |")
+            lines.append(row(peg, f"env.step, {landing} landing", f, "agent_steps_per_s"))
+        lines.append(row(peg, "PPO training, batched 16", figures["training"],
+                         "training_steps_per_s"))
     return "\n".join(lines)
 
 

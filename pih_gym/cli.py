@@ -474,8 +474,8 @@ def _build() -> tuple[argparse.ArgumentParser, Any]:
                        help="instead: PPO/SAC training throughput per env layout against its "
                             "env-only ceiling")
     bench.add_argument("--versions", action="store_true",
-                       help="instead: the v1 env (machined parts) against v0, env steps and "
-                            "PPO training, in one run (pih_gym.bench_versions)")
+                       help="instead: the v2 and v1 envs against v0, env steps and PPO "
+                            "training, in one run (pih_gym.bench_versions)")
     bench.set_defaults(func=_bench)
 
     curves = _command(

@@ -1,4 +1,4 @@
-"""``pih-gym bench --versions``: v1 against v0 in one run (figures, not timed assertions)."""
+"""``pih-gym bench --versions``: v2 and v1 against v0 in one run (figures, not timed assertions)."""
 
 from __future__ import annotations
 
@@ -16,8 +16,12 @@ def test_quick_versions_benchmark_reports_every_figure(tmp_path):
         figures = result["pegs"][peg]
         for landing in ("plate", "diagonal"):
             f = figures["env"][landing]
-            assert f["v0_agent_steps_per_s"] > 0 and f["v1_agent_steps_per_s"] > 0
+            assert all(f[f"v{v}_agent_steps_per_s"] > 0 for v in (0, 1, 2))
             assert f["v1_over_v0"] == f["v1_agent_steps_per_s"] / f["v0_agent_steps_per_s"]
-        assert figures["training"]["v1_training_steps_per_s"] > 0
+            assert f["v2_over_v1"] == f["v2_agent_steps_per_s"] / f["v1_agent_steps_per_s"]
+        training = figures["training"]
+        assert all(training[f"v{v}_training_steps_per_s"] > 0 for v in (0, 1, 2))
+        assert training["v2_over_v0"] == (training["v2_training_steps_per_s"]
+                                          / training["v0_training_steps_per_s"])
     table = format_table(result)
     assert lines == [table] and table.count("\n") == 2 + 6 - 1
