@@ -135,14 +135,15 @@ def baseline_cells() -> list[Cell]:
 
 
 def one_at_a_time_cells() -> list[Cell]:
-    cells = []
+    # The 30 mm peg's other presses first: they test the held-out peg's answer to ΔL (the order
+    # changes no episode: every cell has the same seeds).
+    cells = [Cell("analytic", 30, press_mm=press) for press in PRESSES_MM]
     for peg in (20, 30):
         cells += [Cell("analytic", peg, delta_set_mm=5.0),
                   *(Cell("analytic", peg, friction=mu) for mu in (0.0, 0.2, 0.4)),
                   Cell("analytic", peg, approach_mm_s=1.0),
                   Cell("analytic", peg, cutoff_hz=1.5 / (2 * math.pi)),
                   Cell("analytic", peg, in_hole="diagonal")]
-    cells += [Cell("analytic", 30, press_mm=press) for press in PRESSES_MM]
     return cells
 
 

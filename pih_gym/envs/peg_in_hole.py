@@ -1,8 +1,14 @@
-"""``pih_gym/PegInHole-v0``: choose the off-diagonal stiffness of a 1 kHz admittance controller.
+"""``pih_gym/PegInHole-v2`` (and every other id of :mod:`pih_gym.envs.registry`): choose the
+off-diagonal stiffness of a 1 kHz admittance controller.
 
 An episode: the hole is placed with a position error (default uniform in ±5 mm), the peg starts
 ``start_height_m`` above the *nominal* hole, and the command goes straight down to
-``command_depth_m`` (ΔL) below the nominal surface — the paper's simple trajectory, no search.
+``command_depth_m`` (ΔL) below the nominal surface — the paper's simple trajectory, no search
+(the search phase). With ``insertion_depth_m`` set (v2: 20 mm; v0, v1: None), once the tip the
+encoders measure is ``drop_in_depth_m`` below the nominal surface (checked each agent step) the
+command goes on down at the approach speed to that depth, never shallower than ΔL (the
+insertion phase; ``info["drop_in_time_s"]``), with the policy's K or, with
+``insertion_stiffness="diagonal"``, its diagonal.
 Every agent step sets K from the action and runs ``control_steps_per_action`` controller ticks.
 
 Observation (float32, clipped to ±10), index by index — all of it what a real robot knows:
