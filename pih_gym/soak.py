@@ -52,6 +52,7 @@ EPISODE_KINDS = ("random", "random", "designed", "corner")
 (:func:`episode_kind`), so that every case sees every kind."""
 
 BLOWUP_FORCE_N = 1e4
+MAX_BLOWUP_RECORDS = 20
 """Peak tip force [N] no unflagged episode reaches. A stiff metal contact hit by an extreme K
 gives impacts of a few kN for a few ms (measured: 7.0 kN at most over 1,000 full-length
 episodes, ``docs/reliability/``); the step-averaged force limit (100 N) ends such episodes."""
@@ -85,6 +86,10 @@ class SoakReport:
     rss_end_mb: float = 0.0
     wall_s: float = 0.0
     crash_tracebacks: list[str] = field(default_factory=list)
+    blowups: list[dict[str, Any]] = field(default_factory=list)
+    """The first :data:`MAX_BLOWUP_RECORDS` unflagged blow-ups: episode index, case, kind,
+    reset seed, agent steps, the peak force [N] and the first step whose peak passed
+    :data:`BLOWUP_FORCE_N`, and how the episode ended."""
     settings: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -207,9 +212,12 @@ def soak(
         env = envs[case]
         kind = episode_kind(index, len(cases))
         try:
-            obs, info = env.reset(seed=int(rng.integers(2**31)))
+            reset_seed = int(rng.integers(2**31))
+            obs, info = env.reset(seed=reset_seed)
             report.nan_observations += _bad_observation(env, obs)
             done = False
+            steps = 0
+            first_spike = None
             while not done:
                 if kind == "designed":
                     action, _ = designed[case].predict(obs)
@@ -217,14 +225,26 @@ def soak(
                     action = _random_action(rng, env.action_space.shape[0], kind == "corner")
                 obs, _, terminated, truncated, info = env.step(action)
                 report.agent_steps += 1
+                steps += 1
+                if first_spike is None and not info["step_peak_force_n"] <= BLOWUP_FORCE_N:
+                    first_spike = steps
                 report.nan_observations += _bad_observation(env, obs)
                 done = terminated or truncated
             report.successes += bool(info["is_success"])
             report.failures += bool(info.get("failure", False))
             report.truncations += bool(truncated and not terminated)
             report.divergences += bool(info["diverged"])
+            if not info["diverged"] and blew_up(info):
+                report.unflagged_blowups += 1
+                if len(report.blowups) < MAX_BLOWUP_RECORDS:
+                    report.blowups.append({
+                        "index": index, "case": list(case), "kind": kind,
+                        "reset_seed": reset_seed, "steps": steps,
+                        "peak_force_n": float(info["max_force_n"]),
+                        "first_step_over": first_spike, "success": bool(info["is_success"]),
+                        "failure": bool(info.get("failure", False)),
+                        "truncated": bool(truncated and not terminated)})
             if not info["diverged"]:
-                report.unflagged_blowups += blew_up(info)
                 report.peak_force_n = max(report.peak_force_n, float(info["max_force_n"]))
             warnings.update(info["mujoco_warnings"])
         except Exception:  # a soak counts every crash and goes on

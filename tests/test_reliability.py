@@ -226,6 +226,25 @@ def test_soak_counts_a_blow_up_the_plant_did_not_flag():
     assert blew_up({**info, "stiffness": np.full((6, 6), np.inf)})
 
 
+def test_soak_names_each_blow_up_episode_so_it_can_be_replayed(monkeypatch):
+    """With the threshold lowered below every episode's peak each one is a "blow-up": the
+    report keeps the first ``MAX_BLOWUP_RECORDS``, each with its index, case, kind, reset seed
+    and the first step over the threshold, and the counts are unchanged by the recording."""
+    import pih_gym.soak as soak_module
+
+    plain = soak(8, seed=2, env_ids=("pih_gym/PegInHole-v2",), modes=("offdiag", "paper"))
+    monkeypatch.setattr(soak_module, "BLOWUP_FORCE_N", -1.0)
+    monkeypatch.setattr(soak_module, "MAX_BLOWUP_RECORDS", 5)
+    report = soak(8, seed=2, env_ids=("pih_gym/PegInHole-v2",), modes=("offdiag", "paper"))
+    assert report.unflagged_blowups == 8 and len(report.blowups) == 5
+    assert report.agent_steps == plain.agent_steps and plain.blowups == []
+    assert [b["index"] for b in report.blowups] == [0, 1, 2, 3, 4]
+    assert [b["kind"] for b in report.blowups] == [episode_kind(i, 2) for i in range(5)]
+    assert report.blowups[1]["case"] == ["pih_gym/PegInHole-v2", "paper"]
+    assert all(b["first_step_over"] == 1 and b["steps"] >= 1 for b in report.blowups)
+    assert len({b["reset_seed"] for b in report.blowups}) == 5
+
+
 def test_soak_refuses_bad_arguments():
     with pytest.raises(ValueError, match="episodes"):
         soak(0)
