@@ -9,7 +9,8 @@
 
 ``KNOWN`` listed what the review of "One tick path and public layer interfaces" found; that
 issue emptied it. An entry may only be added with a comment that argues for it, and must equal
-what the source has (an entry fixed and not removed fails too).
+what the source has (an entry fixed and not removed fails too); the one entry since is a
+third-party object's (Stable-Baselines3's seed list).
 """
 
 from __future__ import annotations
@@ -22,7 +23,14 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "pih_gym"
 
 #: (module path relative to the package, the offending source text) still to be fixed.
-KNOWN: set[tuple[str, str]] = set()
+KNOWN: set[tuple[str, str]] = {
+    # Stable-Baselines3's VecEnv has no public per-env seed: ``VecEnv.seed(s)`` writes
+    # ``_seeds = [s + i …]`` and the next ``reset`` reads it. ``seed_each_env`` writes that list
+    # with the run's disjoint per-env seeds (issue 37's independent seed streams). It is a
+    # third-party object, not another layer of this package; tests/test_training.py checks the
+    # seeds every env is reset with, so a change of SB3's attribute fails there.
+    ("training/envs.py", "base._seeds"),
+}
 
 #: Module prefix → top-level packages it must not import (the arrows of docs/design.md).
 FORBIDDEN_IMPORTS: dict[str, tuple[str, ...]] = {
