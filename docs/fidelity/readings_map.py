@@ -230,6 +230,17 @@ def counts_by_class(results: Iterable[EpisodeResult]) -> dict[str, tuple[int, in
     return {name: (k, n) for name, (k, n) in out.items()}
 
 
+def counts_by_location(results: Iterable[EpisodeResult]
+                       ) -> dict[tuple[float, float], tuple[int, int]]:
+    """(inserted, episodes) at each hole error ``(dx_mm, dy_mm)``."""
+    out: dict[tuple[float, float], list[int]] = {}
+    for r in results:
+        k = out.setdefault((r.dx_mm, r.dy_mm), [0, 0])
+        k[0] += int(r.success)
+        k[1] += 1
+    return {loc: (k, n) for loc, (k, n) in out.items()}
+
+
 def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     """Wilson 95 % interval of k successes in n."""
     if n == 0:
@@ -376,11 +387,7 @@ def _heat_maps(part: str, rows: list[dict]) -> Path:
     panels = []
     for row in rows:
         cell = row["cell"]
-        counts: dict[tuple[float, float], list[int]] = {}
-        for r in cell_results(cell):
-            k = counts.setdefault((r.dx_mm, r.dy_mm), [0, 0])
-            k[0] += int(r.success)
-            k[1] += 1
+        counts = counts_by_location(cell_results(cell))
         locations = sorted(counts)
         panels.append((cell.name.replace("_", " "), locations,
                        [counts[loc][0] for loc in locations],

@@ -29,10 +29,14 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from readings_map import counts_by_class, counts_by_location, location_class
 
 from pih_gym.evaluation.report import read_results_csv
 
@@ -137,18 +141,12 @@ def trace_command(_: argparse.Namespace) -> int:
 
 
 # ----------------------------------------------------------------------------- claims
-def location_class(dx: float, dy: float) -> str:
-    if dx == 0 and dy == 0:
-        return "centre"
-    return "diagonals" if dx != 0 and dy != 0 else "axes"
-
-
 def inserted_times(cell: str) -> dict[str, np.ndarray]:
     """Insertion times [s] of the inserted episodes of a cell, by location class."""
     out: dict[str, list[float]] = {"centre": [], "axes": [], "diagonals": []}
     for r in read_results_csv(CELLS / cell / "results.csv"):
         if r.success:
-            out[location_class(r.dx_mm, r.dy_mm)].append(r.insertion_time_s)
+            out[location_class(r)].append(r.insertion_time_s)
     return {k: np.array(v, dtype=float) for k, v in out.items()}
 
 
@@ -219,15 +217,6 @@ def claims(_: argparse.Namespace) -> int:
 
 
 # ----------------------------------------------------------------------------- grids
-def _counts(rows) -> dict[tuple[float, float], tuple[int, int]]:
-    out: dict[tuple[float, float], list[int]] = {}
-    for r in rows:
-        k = out.setdefault((r.dx_mm, r.dy_mm), [0, 0])
-        k[0] += int(r.success)
-        k[1] += 1
-    return {loc: (k, n) for loc, (k, n) in out.items()}
-
-
 def grids(_: argparse.Namespace) -> int:
     from pih_gym.plots import plot_success_overview
 
@@ -246,19 +235,14 @@ def grids(_: argparse.Namespace) -> int:
         if not path.exists() or not old:
             continue
         new = read_results_csv(path)
-        by_class: dict[str, list[int]] = {}
-        for r in new:
-            k = by_class.setdefault(location_class(r.dx_mm, r.dy_mm), [0, 0])
-            k[0] += int(r.success)
-            k[1] += 1
-        old_diag = [r for r in old if location_class(r.dx_mm, r.dy_mm) == "diagonals"]
+        by_class = counts_by_class(new)
         lines.append(
             f"| {policy} | {peg} mm | {sum(r.success for r in old)}/{len(old)} | "
             f"**{sum(r.success for r in new)}/{len(new)}** | "
             + " | ".join("{}/{}".format(*by_class[c]) for c in ("centre", "axes", "diagonals"))
-            + f" | {sum(r.success for r in old_diag)}/{len(old_diag)} |")
+            + " | {}/{} |".format(*counts_by_class(old)["diagonals"]))
         for version, rows in (("v1", old), ("v2", new)):
-            counts = _counts(rows)
+            counts = counts_by_location(rows)
             locations = sorted(counts)
             panels.append((f"{policy}, {peg} mm, {version}", locations,
                            [counts[loc][0] for loc in locations],
